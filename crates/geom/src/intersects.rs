@@ -1,0 +1,105 @@
+//! Closed-set intersection tests against a box: the collision test of metrics.md.
+//!
+//! Touching counts (metrics.md "Collision": closed sets), so every decision is an exact
+//! orientation test on the given coordinates.
+
+use crate::predicates::{orient, point_on_segment, segments_intersect};
+use crate::{Box2, Vec2};
+use std::cmp::Ordering;
+
+/// Whether `p` lies in the closed box whose corners are `corners` (counter-clockwise, as
+/// [`Box2::corners`] gives them). A box of zero area is the segment or point it collapses to.
+pub fn point_in_box(p: Vec2, corners: &[Vec2; 4], zero_area: bool) -> bool {
+    if zero_area {
+        return (0..4).any(|i| point_on_segment(corners[i], corners[(i + 1) % 4], p));
+    }
+    (0..4).all(|i| orient(corners[i], corners[(i + 1) % 4], p) != Ordering::Less)
+}
+
+/// Whether any of `points` lies in the closed box (a point set collides when any point lies in
+/// the box, metrics.md "Collision").
+pub fn points_intersect_box(points: &[Vec2], bx: &Box2) -> bool {
+    let corners = bx.corners();
+    let zero_area = bx.area() == 0.0;
+    points.iter().any(|&p| point_in_box(p, &corners, zero_area))
+}
+
+/// Whether the solid region bounded by `ring` (a closed ring of either winding; it may be the
+/// degenerate ring of a zero-area box) meets the closed box. A ring enclosing the box meets it
+/// (metrics.md, exact rule 8: a polygon collides as a solid).
+pub fn ring_intersects_box(ring: &[Vec2], bx: &Box2) -> bool {
+    let corners = bx.corners();
+    let zero_area = bx.area() == 0.0;
+    if ring.iter().any(|&p| point_in_box(p, &corners, zero_area)) {
+        return true;
+    }
+    if corners.iter().any(|&c| point_in_ring(c, ring)) {
+        return true;
+    }
+    let n = ring.len();
+    (0..n).any(|i| {
+        let (a, b) = (ring[i], ring[(i + 1) % n]);
+        (0..4).any(|k| segments_intersect(a, b, corners[k], corners[(k + 1) % 4]))
+    })
+}
+
+/// Whether `p` lies in the closed region bounded by `ring`, by exact winding number.
+pub fn point_in_ring(p: Vec2, ring: &[Vec2]) -> bool {
+    let n = ring.len();
+    let mut winding = 0i32;
+    for i in 0..n {
+        let (a, b) = (ring[i], ring[(i + 1) % n]);
+        if point_on_segment(a, b, p) {
+            return true;
+        }
+        if a.y <= p.y {
+            if b.y > p.y && orient(a, b, p) == Ordering::Greater {
+                winding += 1;
+            }
+        } else if b.y <= p.y && orient(a, b, p) == Ordering::Less {
+            winding -= 1;
+        }
+    }
+    winding != 0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn bx(x: f64, y: f64, l: f64, w: f64) -> Box2 {
+        Box2::new(Vec2::new(x, y), l, w, 0.0).unwrap()
+    }
+
+    #[test]
+    fn touching_rings_collide_and_separated_ones_do_not() {
+        let ego = bx(0.0, 0.0, 2.0, 2.0);
+        // A unit square whose left edge is x = 1, the ego box's right edge.
+        let touching = bx(1.5, 0.0, 1.0, 1.0).corners();
+        assert!(ring_intersects_box(&touching, &ego));
+        let apart = bx(1.5 + 1e-9, 0.0, 1.0, 1.0).corners();
+        assert!(!ring_intersects_box(&apart, &ego));
+    }
+
+    #[test]
+    fn an_enclosing_ring_collides() {
+        let ego = bx(0.0, 0.0, 2.0, 2.0);
+        let big = bx(0.0, 0.0, 10.0, 10.0).corners();
+        assert!(ring_intersects_box(&big, &ego));
+        // And a ring inside the box.
+        assert!(ring_intersects_box(&bx(0.0, 0.0, 0.5, 0.5).corners(), &ego));
+    }
+
+    #[test]
+    fn point_sets_and_zero_area_boxes() {
+        let ego = bx(0.0, 0.0, 2.0, 2.0);
+        assert!(points_intersect_box(&[Vec2::new(5.0, 5.0), Vec2::new(1.0, 1.0)], &ego));
+        assert!(!points_intersect_box(&[Vec2::new(5.0, 5.0)], &ego));
+        // A zero-width box (a segment from x = 1 to x = 3 on y = 0) touches the ego box.
+        let flat = bx(2.0, 0.0, 2.0, 0.0);
+        assert!(ring_intersects_box(&flat.corners(), &ego));
+        // Points on the segment's line but off the segment are not in the flat box.
+        assert!(!points_intersect_box(&[Vec2::new(4.0, 0.0)], &flat));
+        assert!(points_intersect_box(&[Vec2::new(2.5, 0.0)], &flat));
+    }
+}

@@ -1,0 +1,122 @@
+//! StarPoly's shape: a star-shaped polygon given by one radius per fixed direction.
+//!
+//! Source: Deng et al., "Revisiting 3D Object Detection From an Egocentric Perspective"
+//! (NeurIPS 2021), Sec. 4.3 and supplement A; metrics.md, section "StarPoly".
+
+use crate::{GeomError, Polygon, Pose2, Vec2};
+
+/// The paper's default number of directions.
+pub const DEFAULT_DIRECTIONS: usize = 256;
+
+/// A star polygon: vertex `i` is `c_i * d_i` in the frame of `center` (the box centre and
+/// heading), scaled by `scale_m` metres per unit.
+///
+/// # Choices
+/// The paper scales the box's longest side to 1; `scale_m` carries that factor explicitly so
+/// that the radii stay the paper's unitless numbers and the world shape is still exact.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StarPolygon {
+    center: Pose2,
+    scale_m: f64,
+    directions: Vec<Vec2>,
+    radii: Vec<f64>,
+}
+
+/// `n` unit directions towards points spaced evenly by arc length along the boundary of the
+/// square [-1, 1]^2, starting at (1, 0) (straight ahead) and going counter-clockwise.
+pub fn square_directions(n: usize) -> Vec<Vec2> {
+    (0..n)
+        .map(|i| {
+            // Arc length from (1, 0), perimeter 8; the first side is half of the right edge.
+            let s = 8.0 * i as f64 / n as f64;
+            let q = if s < 1.0 {
+                Vec2::new(1.0, s)
+            } else if s < 3.0 {
+                Vec2::new(2.0 - s, 1.0)
+            } else if s < 5.0 {
+                Vec2::new(-1.0, 4.0 - s)
+            } else if s < 7.0 {
+                Vec2::new(s - 6.0, -1.0)
+            } else {
+                Vec2::new(1.0, s - 8.0)
+            };
+            q * (1.0 / q.length())
+        })
+        .collect()
+}
+
+impl StarPolygon {
+    /// A star polygon with the square directions for `radii.len()` (at least 3) radii.
+    pub fn new(center: Pose2, scale_m: f64, radii: Vec<f64>) -> Result<StarPolygon, GeomError> {
+        let valid_radii = radii.len() >= 3 && radii.iter().all(|r| r.is_finite() && *r >= 0.0);
+        if !valid_radii || !(scale_m.is_finite() && scale_m > 0.0) {
+            return Err(GeomError::InvalidStarPolygon);
+        }
+        Ok(StarPolygon { center, scale_m, directions: square_directions(radii.len()), radii })
+    }
+
+    /// The centre `h` (box centre and heading).
+    pub fn center(&self) -> Pose2 {
+        self.center
+    }
+
+    /// The unit directions `d_i`, in the box frame.
+    pub fn directions(&self) -> &[Vec2] {
+        &self.directions
+    }
+
+    /// The radii `c_i`.
+    pub fn radii(&self) -> &[f64] {
+        &self.radii
+    }
+
+    /// Metres per unit of radius.
+    pub fn scale_m(&self) -> f64 {
+        self.scale_m
+    }
+
+    /// The vertices in the world frame.
+    pub fn world_vertices(&self) -> Vec<Vec2> {
+        let u = self.center.heading();
+        let v = u.perp();
+        self.directions
+            .iter()
+            .zip(&self.radii)
+            .map(|(d, &r)| {
+                let local = *d * (r * self.scale_m);
+                self.center.position + u * local.x + v * local.y
+            })
+            .collect()
+    }
+
+    /// The outline as a validated polygon (fails when radii of zero make it degenerate).
+    pub fn to_polygon(&self) -> Result<Polygon, GeomError> {
+        Polygon::new(&self.world_vertices())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn square_directions_start_ahead_and_go_counter_clockwise() {
+        let d = square_directions(8);
+        // Eight points on the perimeter 8: (1,0), (1,1), (0,1), (-1,1), (-1,0), ...
+        let s = std::f64::consts::FRAC_1_SQRT_2;
+        let want = [(1.0, 0.0), (s, s), (0.0, 1.0), (-s, s), (-1.0, 0.0), (-s, -s), (0.0, -1.0), (s, -s)];
+        for (got, want) in d.iter().zip(want) {
+            assert!((got.x - want.0).abs() < 1e-15 && (got.y - want.1).abs() < 1e-15, "{got:?}");
+        }
+    }
+
+    #[test]
+    fn unit_radii_on_256_directions_make_a_valid_star() {
+        let star = StarPolygon::new(Pose2::new(3.0, 1.0, 0.4), 2.0, vec![1.0; DEFAULT_DIRECTIONS]).unwrap();
+        let poly = star.to_polygon().unwrap();
+        assert_eq!(poly.vertices().len(), 256);
+        // Radius 1 in the unit-direction sense traces a circle of radius 2 m: area just below
+        // pi * 4 (an inscribed 256-gon loses about 0.03%).
+        assert!((poly.area() - std::f64::consts::PI * 4.0).abs() < 4e-3, "{}", poly.area());
+    }
+}
