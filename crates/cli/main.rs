@@ -1,1 +1,75 @@
-fn main() {}
+//! The `egolab` command line: argument parsing, error printing and exit codes around the
+//! library crates.
+
+mod args;
+mod eval;
+mod exit;
+mod output;
+mod summary;
+
+use args::{Cli, Command, SchemaFormat};
+use clap::Parser;
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(code) => ExitCode::from(code),
+        Err(err) => {
+            if exit::is_broken_pipe(&err) {
+                return ExitCode::from(exit::OK);
+            }
+            report(&err);
+            ExitCode::from(exit::code(&err))
+        }
+    }
+}
+
+fn run(cli: Cli) -> anyhow::Result<u8> {
+    match cli.command {
+        Command::Eval(args) => eval::eval(&args),
+        Command::Validate { frames } => eval::validate(&frames),
+        Command::Schema { format: SchemaFormat::Frames } => {
+            let mut text = serde_json::to_string_pretty(&egolab_frames::frames_schema())?;
+            text.push('\n');
+            output::write_stdout(&text)?;
+            Ok(exit::OK)
+        }
+    }
+}
+
+/// `egolab: error: <message>`, a `Caused by:` line per source, the problem list, a hint.
+fn report(err: &anyhow::Error) {
+    eprintln!("egolab: error: {err}");
+    let mut bad: Option<&exit::BadInput> = None;
+    for cause in err.chain().skip(1) {
+        eprintln!("Caused by: {cause}");
+    }
+    for cause in err.chain() {
+        if let Some(b) = cause.downcast_ref::<exit::BadInput>() {
+            bad = Some(b);
+        }
+        if let Some(egolab_frames::FramesError::Invalid { problems, total }) = cause.downcast_ref()
+        {
+            for p in problems {
+                eprintln!("  {p}");
+            }
+            if *total > problems.len() {
+                eprintln!("  ... and {} more", total - problems.len());
+            }
+        }
+    }
+    if let Some(bad) = bad {
+        for line in &bad.details {
+            eprintln!("  {line}");
+        }
+        if let Some(hint) = &bad.hint {
+            eprintln!("(hint: {hint})");
+        }
+    }
+    if exit::code(err) == exit::INTERNAL {
+        eprintln!(
+            "(hint: this is a bug in egolab; please report it with the command that caused it)"
+        );
+    }
+}

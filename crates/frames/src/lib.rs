@@ -1,1 +1,34 @@
+//! The file formats at egolab's boundary: `egolab.frames/1` in, `egolab.metrics/1` out.
+//!
+//! # Overview
+//! [`read_frames`] streams a frames file (shared/spec/eval-format.md): each frame is parsed
+//! into a small JSON tree, checked against the format's declaration, turned into a validated
+//! [`egolab_metrics::Frame`] and handed to the caller, so memory holds one frame's tree at a
+//! time. Every problem is collected with its frame, object and field ([`Problem`]).
+//! [`metrics_json`] writes the output of shared/spec/metrics-output.md, and
+//! [`frames_schema`] generates the JSON Schema of the input from the same declaration the
+//! validator uses.
+//!
+//! # Example
+//! ```
+//! let text = r#"{"format": "egolab.frames/1", "frames": [{"id": "f0",
+//!   "ego": {"length": 4.8, "width": 2.0, "poses": [{"t": 0, "x": 0, "y": 0, "theta": 0}]},
+//!   "ground_truth": [{"id": "car", "box": {"x": 10, "y": 0, "length": 4, "width": 2, "theta": 0}}],
+//!   "detections": [{"score": 0.9, "box": {"x": 10, "y": 0.1, "length": 4, "width": 2, "theta": 0}}]}]}"#;
+//! let mut frames = Vec::new();
+//! let n = egolab_frames::read_frames(text.as_bytes(), |f| frames.push(f))?;
+//! assert_eq!((n, frames[0].detections().len()), (1, 1));
+//! # Ok::<(), egolab_frames::FramesError>(())
+//! ```
+#![warn(missing_docs)]
 
+mod error;
+mod json;
+mod read;
+mod spec;
+mod write;
+
+pub use error::{FramesError, Problem};
+pub use read::{MAX_PROBLEMS, read_frames};
+pub use spec::{FORMAT, frames_schema};
+pub use write::{METRICS_FORMAT, NamedPair, metrics_json};

@@ -8,8 +8,8 @@
 //! shape's vertices, which the convex hull attains; on a hull of many vertices those extremes
 //! are found in O(log n) instead of visiting every vertex.
 
-use crate::predicates::orient;
 use crate::Vec2;
+use crate::predicates::orient;
 use std::cmp::Ordering;
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 

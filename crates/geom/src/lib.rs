@@ -41,6 +41,6 @@ pub use oriented_box::Box2;
 pub use point_set::PointSet;
 pub use polygon::Polygon;
 pub use pose::{Pose2, RigidMotion};
-pub use region::{intersection_area, iou, triangulate, Region};
-pub use star_polygon::{square_directions, StarPolygon, DEFAULT_DIRECTIONS};
+pub use region::{Region, intersection_area, iou, triangulate};
+pub use star_polygon::{DEFAULT_DIRECTIONS, StarPolygon, square_directions};
 pub use vec2::Vec2;

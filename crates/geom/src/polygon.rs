@@ -221,8 +221,14 @@ mod tests {
 
     #[test]
     fn invalid_rings_are_rejected() {
-        assert_eq!(poly(&[(0.0, 0.0), (1.0, 0.0), (0.0, 0.0)]), Err(GeomError::TooFewVertices { distinct: 2 }));
-        assert_eq!(poly(&[(0.0, 0.0), (1.0, 1.0), (2.0, 2.0), (3.0, 3.0)]), Err(GeomError::Collinear));
+        assert_eq!(
+            poly(&[(0.0, 0.0), (1.0, 0.0), (0.0, 0.0)]),
+            Err(GeomError::TooFewVertices { distinct: 2 })
+        );
+        assert_eq!(
+            poly(&[(0.0, 0.0), (1.0, 1.0), (2.0, 2.0), (3.0, 3.0)]),
+            Err(GeomError::Collinear)
+        );
         // Bow tie: edges 0 and 2 cross.
         assert!(matches!(
             poly(&[(0.0, 0.0), (1.0, 1.0), (1.0, 0.0), (0.0, 1.0)]),
@@ -232,7 +238,10 @@ mod tests {
         assert!(poly(&[(0.0, 0.0), (4.0, 0.0), (4.0, 4.0), (2.0, 0.0), (0.0, 4.0)]).is_err());
         // A zero-width spike: (2, 0) -> (3, 0) -> (2.5, 0) goes back along itself.
         assert!(poly(&[(0.0, 0.0), (3.0, 0.0), (2.5, 0.0), (2.0, 2.0)]).is_err());
-        assert!(matches!(poly(&[(0.0, 0.0), (f64::NAN, 0.0), (1.0, 1.0)]), Err(GeomError::NonFiniteVertex { index: 1 })));
+        assert!(matches!(
+            poly(&[(0.0, 0.0), (f64::NAN, 0.0), (1.0, 1.0)]),
+            Err(GeomError::NonFiniteVertex { index: 1 })
+        ));
     }
 
     #[test]

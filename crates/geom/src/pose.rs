@@ -86,7 +86,9 @@ impl RigidMotion {
     pub fn unrotate(&self, w: Vec2) -> Vec2 {
         match *self {
             RigidMotion::Identity => w,
-            RigidMotion::Move { cos, sin, .. } => Vec2::new(cos * w.x + sin * w.y, -sin * w.x + cos * w.y),
+            RigidMotion::Move { cos, sin, .. } => {
+                Vec2::new(cos * w.x + sin * w.y, -sin * w.x + cos * w.y)
+            }
         }
     }
 
@@ -113,7 +115,10 @@ mod tests {
     fn quarter_turn_about_the_start_pose() {
         // From (1, 0) heading 0 to (5, 5) heading pi/2: the point (2, 0), one metre ahead of
         // the object, ends one metre ahead of it in its new heading: (5, 6).
-        let m = RigidMotion::between(Pose2::new(1.0, 0.0, 0.0), Pose2::new(5.0, 5.0, std::f64::consts::FRAC_PI_2));
+        let m = RigidMotion::between(
+            Pose2::new(1.0, 0.0, 0.0),
+            Pose2::new(5.0, 5.0, std::f64::consts::FRAC_PI_2),
+        );
         let q = m.apply(Vec2::new(2.0, 0.0));
         assert!((q.x - 5.0).abs() < 1e-15 && (q.y - 6.0).abs() < 1e-15, "{q:?}");
         let back = m.invert_point(q);

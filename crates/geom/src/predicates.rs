@@ -79,7 +79,12 @@ mod tests {
         // Collinear, disjoint.
         assert!(!segments_intersect(o, x, Vec2::new(1.5, 0.0), Vec2::new(3.0, 0.0)));
         // Proper crossing.
-        assert!(segments_intersect(Vec2::new(0.0, -1.0), Vec2::new(0.0, 1.0), Vec2::new(-1.0, 0.0), x));
+        assert!(segments_intersect(
+            Vec2::new(0.0, -1.0),
+            Vec2::new(0.0, 1.0),
+            Vec2::new(-1.0, 0.0),
+            x
+        ));
         // Parallel, apart.
         assert!(!segments_intersect(o, x, Vec2::new(0.0, 1.0), Vec2::new(1.0, 1.0)));
     }

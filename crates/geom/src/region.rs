@@ -41,11 +41,7 @@ pub fn intersection_area(a: Region<'_>, b: Region<'_>) -> f64 {
     match (a, b) {
         (Region::Box(x), Region::Box(y)) => box_box(x, y),
         (Region::Box(x), Region::Polygon(p)) | (Region::Polygon(p), Region::Box(x)) => {
-            if x.area() == 0.0 {
-                0.0
-            } else {
-                clip_area(p.vertices(), &x.corners())
-            }
+            if x.area() == 0.0 { 0.0 } else { clip_area(p.vertices(), &x.corners()) }
         }
         (Region::Polygon(p), Region::Polygon(q)) => polygon_polygon(p, q),
     }
@@ -253,7 +249,8 @@ mod tests {
         // mirror image about x = y... which is itself; then against the L turned half a turn
         // about (1, 1): their intersection is the 2x2 square minus both missing corners = 2.
         let l = poly(&[(0.0, 0.0), (2.0, 0.0), (2.0, 1.0), (1.0, 1.0), (1.0, 2.0), (0.0, 2.0)]);
-        let turned = poly(&[(2.0, 2.0), (0.0, 2.0), (0.0, 1.0), (1.0, 1.0), (1.0, 0.0), (2.0, 0.0)]);
+        let turned =
+            poly(&[(2.0, 2.0), (0.0, 2.0), (0.0, 1.0), (1.0, 1.0), (1.0, 0.0), (2.0, 0.0)]);
         assert_eq!(intersection_area(Region::Polygon(&l), Region::Polygon(&l)), 3.0);
         assert_eq!(intersection_area(Region::Polygon(&l), Region::Polygon(&turned)), 2.0);
     }
@@ -271,8 +268,18 @@ mod tests {
         // A comb with three teeth (not star-shaped about its centroid): 3 x 1 base plus three
         // 0.5 x 2 teeth = 3 + 3 = 6.
         let comb = poly(&[
-            (0.0, 0.0), (3.0, 0.0), (3.0, 3.0), (2.5, 3.0), (2.5, 1.0), (1.75, 1.0), (1.75, 3.0),
-            (1.25, 3.0), (1.25, 1.0), (0.5, 1.0), (0.5, 3.0), (0.0, 3.0),
+            (0.0, 0.0),
+            (3.0, 0.0),
+            (3.0, 3.0),
+            (2.5, 3.0),
+            (2.5, 1.0),
+            (1.75, 1.0),
+            (1.75, 3.0),
+            (1.25, 3.0),
+            (1.25, 1.0),
+            (0.5, 1.0),
+            (0.5, 3.0),
+            (0.0, 3.0),
         ]);
         let tris = triangulate(&comb);
         let total: f64 = tris.iter().map(|t| signed_area(t)).sum();

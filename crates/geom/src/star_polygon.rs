@@ -104,7 +104,8 @@ mod tests {
         let d = square_directions(8);
         // Eight points on the perimeter 8: (1,0), (1,1), (0,1), (-1,1), (-1,0), ...
         let s = std::f64::consts::FRAC_1_SQRT_2;
-        let want = [(1.0, 0.0), (s, s), (0.0, 1.0), (-s, s), (-1.0, 0.0), (-s, -s), (0.0, -1.0), (s, -s)];
+        let want =
+            [(1.0, 0.0), (s, s), (0.0, 1.0), (-s, s), (-1.0, 0.0), (-s, -s), (0.0, -1.0), (s, -s)];
         for (got, want) in d.iter().zip(want) {
             assert!((got.x - want.0).abs() < 1e-15 && (got.y - want.1).abs() < 1e-15, "{got:?}");
         }
@@ -112,7 +113,8 @@ mod tests {
 
     #[test]
     fn unit_radii_on_256_directions_make_a_valid_star() {
-        let star = StarPolygon::new(Pose2::new(3.0, 1.0, 0.4), 2.0, vec![1.0; DEFAULT_DIRECTIONS]).unwrap();
+        let star = StarPolygon::new(Pose2::new(3.0, 1.0, 0.4), 2.0, vec![1.0; DEFAULT_DIRECTIONS])
+            .unwrap();
         let poly = star.to_polygon().unwrap();
         assert_eq!(poly.vertices().len(), 256);
         // Radius 1 in the unit-direction sense traces a circle of radius 2 m: area just below

@@ -53,13 +53,22 @@ impl ApAccumulator {
     }
 
     /// Records a detection of frame number `frame_seq` (in data-set order).
-    pub fn add_detection(&mut self, score: f64, frame_seq: u64, det_idx: usize, tp: bool, weight: f64) {
+    pub fn add_detection(
+        &mut self,
+        score: f64,
+        frame_seq: u64,
+        det_idx: usize,
+        tp: bool,
+        weight: f64,
+    ) {
         self.entries.push(Entry { score, frame_seq, det_idx: det_idx as u32, tp, weight });
     }
 
     /// Appends `other`, whose frames come after this one's `frame_offset` frames.
     pub fn merge(&mut self, other: &ApAccumulator, frame_offset: u64) {
-        self.entries.extend(other.entries.iter().map(|e| Entry { frame_seq: e.frame_seq + frame_offset, ..*e }));
+        self.entries.extend(
+            other.entries.iter().map(|e| Entry { frame_seq: e.frame_seq + frame_offset, ..*e }),
+        );
         self.n_gt += other.n_gt;
         self.gt_weight.merge(&other.gt_weight);
     }
@@ -78,7 +87,10 @@ impl ApAccumulator {
         let mut order: Vec<&Entry> = self.entries.iter().collect();
         // Score descending; ties in frame order, then detection order.
         order.sort_by(|a, b| {
-            b.score.total_cmp(&a.score).then(a.frame_seq.cmp(&b.frame_seq)).then(a.det_idx.cmp(&b.det_idx))
+            b.score
+                .total_cmp(&a.score)
+                .then(a.frame_seq.cmp(&b.frame_seq))
+                .then(a.det_idx.cmp(&b.det_idx))
         });
         let ap = area(order.iter().map(|e| (e.tp, 1.0)), self.n_gt as f64, interp);
         let apd = area(order.iter().map(|e| (e.tp, e.weight)), self.gt_weight.value(), interp);
@@ -187,7 +199,10 @@ mod tests {
 
     #[test]
     fn point_101_of_a_perfect_detector_is_one_and_of_half_recall() {
-        assert_eq!(acc(2, &[(0.9, true), (0.8, true)]).average_precision(Interp::Point101).ap, Some(1.0));
+        assert_eq!(
+            acc(2, &[(0.9, true), (0.8, true)]).average_precision(Interp::Point101).ap,
+            Some(1.0)
+        );
         // 1 of 2 found, precision 1: r = 0..0.5 (51 points) have precision 1, the rest 0.
         let v = acc(2, &[(0.9, true)]).average_precision(Interp::Point101).ap.unwrap();
         assert!((v - 51.0 / 101.0).abs() < 1e-15);

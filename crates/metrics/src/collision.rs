@@ -79,7 +79,12 @@ impl CaseStats {
             ious.extend(iou);
             sdes.push(sde);
         }
-        CaseStats { iou_mean: mean(&ious), iou_median: median(&ious), sde_mean: mean(&sdes), sde_median: median(&sdes) }
+        CaseStats {
+            iou_mean: mean(&ious),
+            iou_median: median(&ious),
+            sde_mean: mean(&sdes),
+            sde_median: median(&sdes),
+        }
     }
 }
 
@@ -136,7 +141,10 @@ impl CollisionAccumulator {
 /// Table 1 from the accumulators of every time, pooled in time order.
 pub fn table1<'a>(times: impl Iterator<Item = &'a CollisionAccumulator> + Clone) -> Table1 {
     let pooled = |tp: bool| -> Vec<(Option<f64>, f64)> {
-        times.clone().flat_map(|acc| acc.cases.iter().filter(move |c| c.0 == tp).map(|c| (c.1, c.2))).collect()
+        times
+            .clone()
+            .flat_map(|acc| acc.cases.iter().filter(move |c| c.0 == tp).map(|c| (c.1, c.2)))
+            .collect()
     };
     Table1 { tp: CaseStats::of(pooled(true).iter()), fpfn: CaseStats::of(pooled(false).iter()) }
 }

@@ -66,7 +66,12 @@ impl Default for Config {
             ego_scale: 0.8,
             iou_region: IouRegion::Boundary,
             interp: Interp::AllPoint,
-            buckets: vec![bucket(0.0, 5.0), bucket(5.0, 10.0), bucket(10.0, 20.0), bucket(20.0, 40.0)],
+            buckets: vec![
+                bucket(0.0, 5.0),
+                bucket(5.0, 10.0),
+                bucket(10.0, 20.0),
+                bucket(20.0, 40.0),
+            ],
         }
     }
 }
@@ -75,7 +80,11 @@ impl Config {
     /// Checks that every knob has a meaningful value.
     pub fn validate(&self) -> Result<(), MetricsError> {
         let check = |name: &'static str, value: f64, ok: bool, expected: &'static str| {
-            if value.is_finite() && ok { Ok(()) } else { Err(MetricsError::Config { name, value, expected }) }
+            if value.is_finite() && ok {
+                Ok(())
+            } else {
+                Err(MetricsError::Config { name, value, expected })
+            }
         };
         check("delta", self.delta_m, self.delta_m >= 0.0, "a non-negative number of metres")?;
         check("beta", self.beta, self.beta >= 0.0, "a non-negative exponent")?;

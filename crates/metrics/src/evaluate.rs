@@ -137,15 +137,22 @@ impl Evaluation {
             .enumerate()
             .filter_map(|(det_idx, d)| {
                 let gt_idx = d.det.object?;
-                Some(PairResult { frame_seq: seq, gt_idx, det_idx, iou: ious.get(det_idx, gt_idx), by_t: Vec::new() })
+                Some(PairResult {
+                    frame_seq: seq,
+                    gt_idx,
+                    det_idx,
+                    iou: ious.get(det_idx, gt_idx),
+                    by_t: Vec::new(),
+                })
             })
             .collect();
         let ego = frame.ego();
         for (k, timed) in ego.poses.iter().enumerate() {
             let at = TimeView::new(&pf, k, timed.pose, &config);
-            let ego_box = Box2::new(timed.pose.position, ego.length_m, ego.width_m, timed.pose.theta)
-                .expect("ego sizes are checked by Frame::new")
-                .scaled(config.ego_scale);
+            let ego_box =
+                Box2::new(timed.pose.position, ego.length_m, ego.width_m, timed.pose.theta)
+                    .expect("ego sizes are checked by Frame::new")
+                    .scaled(config.ego_scale);
             let alive: Vec<usize> = (0..pf.gts.len()).filter(|&g| at.gt[g].is_some()).collect();
             let slot = self.by_time.entry(TimeKey::of(timed.t_s)).or_default();
             let outcomes = at.greedy(&pf.by_score, &alive, Criterion::Sde, &ious);
@@ -163,7 +170,11 @@ impl Evaluation {
                     .collision
                     .get_or_init(|| pf.gts[pair.gt_idx].shape.collides(&gt_at.motion, &ego_box));
                 let pred_collision = det.shape.collides(&gt_at.motion, &ego_box);
-                slot.collision.add(CollisionCase::of(gt_collision, pred_collision), pair.iou, sde.value());
+                slot.collision.add(
+                    CollisionCase::of(gt_collision, pred_collision),
+                    pair.iou,
+                    sde.value(),
+                );
                 pair.by_t.push(PairAtTime { t_s: timed.t_s, sde, gt_collision, pred_collision });
                 if k == 0 {
                     self.pair_sde.push(sde);
@@ -189,23 +200,36 @@ impl Evaluation {
         let outcomes = at.greedy(&pf.by_score, alive, Criterion::Iou, ious);
         at.record(&mut self.iou, &outcomes, alive, seq);
         for (bucket, acc) in self.config.buckets.iter().zip(&mut self.buckets) {
-            let gts: Vec<usize> =
-                alive.iter().copied().filter(|&g| bucket.contains(distance(pf.gts[g].center(), ego_position))).collect();
-            let dets: Vec<usize> =
-                pf.by_score.iter().copied().filter(|&d| bucket.contains(distance(pf.dets[d].center, ego_position))).collect();
+            let gts: Vec<usize> = alive
+                .iter()
+                .copied()
+                .filter(|&g| bucket.contains(distance(pf.gts[g].center(), ego_position)))
+                .collect();
+            let dets: Vec<usize> = pf
+                .by_score
+                .iter()
+                .copied()
+                .filter(|&d| bucket.contains(distance(pf.dets[d].center, ego_position)))
+                .collect();
             at.record_both(acc, &dets, &gts, ious, seq);
         }
         let gt_class = |g: usize| pf.gts[g].gt.class.as_deref();
         let det_class = |d: usize| pf.dets[d].det.class.as_deref();
-        let mut names: Vec<&str> =
-            alive.iter().map(|&g| gt_class(g)).chain(pf.by_score.iter().map(|&d| det_class(d))).map(|c| c.unwrap_or(NO_CLASS)).collect();
-        self.has_class |= alive.iter().any(|&g| gt_class(g).is_some()) || pf.by_score.iter().any(|&d| det_class(d).is_some());
+        let mut names: Vec<&str> = alive
+            .iter()
+            .map(|&g| gt_class(g))
+            .chain(pf.by_score.iter().map(|&d| det_class(d)))
+            .map(|c| c.unwrap_or(NO_CLASS))
+            .collect();
+        self.has_class |= alive.iter().any(|&g| gt_class(g).is_some())
+            || pf.by_score.iter().any(|&d| det_class(d).is_some());
         names.sort_unstable();
         names.dedup();
         for name in names {
             let of = |c: Option<&str>| c.unwrap_or(NO_CLASS) == name;
             let gts: Vec<usize> = alive.iter().copied().filter(|&g| of(gt_class(g))).collect();
-            let dets: Vec<usize> = pf.by_score.iter().copied().filter(|&d| of(det_class(d))).collect();
+            let dets: Vec<usize> =
+                pf.by_score.iter().copied().filter(|&d| of(det_class(d))).collect();
             let acc = self.classes.entry(name.to_string()).or_default();
             at.record_both(acc, &dets, &gts, ious, seq);
         }
@@ -248,7 +272,8 @@ impl Evaluation {
                 ApAtTime { t_s: key.seconds(), sde_ap: r.ap, sde_apd: r.apd }
             })
             .collect();
-        let at_zero = self.by_time.get(&TimeKey::of(0.0)).map(|acc| acc.sde.average_precision(interp));
+        let at_zero =
+            self.by_time.get(&TimeKey::of(0.0)).map(|acc| acc.sde.average_precision(interp));
         let iou = self.iou.average_precision(interp);
         let buckets = self
             .config
@@ -268,14 +293,25 @@ impl Evaluation {
                 .map(|(name, acc)| {
                     let sde = acc.sde.average_precision(interp);
                     let iou = acc.iou.average_precision(interp);
-                    (name.clone(), ClassAp { sde_ap: sde.ap, sde_apd: sde.apd, iou_ap: iou.ap, iou_apd: iou.apd })
+                    (
+                        name.clone(),
+                        ClassAp {
+                            sde_ap: sde.ap,
+                            sde_apd: sde.apd,
+                            iou_ap: iou.ap,
+                            iou_apd: iou.apd,
+                        },
+                    )
                 })
                 .collect()
         });
         let collision = self
             .by_time
             .iter()
-            .map(|(key, acc)| CollisionAtTime { t_s: key.seconds(), summary: acc.collision.summary() })
+            .map(|(key, acc)| CollisionAtTime {
+                t_s: key.seconds(),
+                summary: acc.collision.summary(),
+            })
             .collect();
         Report {
             n_frames: self.n_frames,
@@ -360,7 +396,11 @@ impl TimeView {
                     None => (RigidMotion::Identity, own),
                 };
                 let center = motion.apply(d.center);
-                DetAt { sd: d.shape.support_distances(&axes), center, weight: apd_weight(&own, center, config) }
+                DetAt {
+                    sd: d.shape.support_distances(&axes),
+                    center,
+                    weight: apd_weight(&own, center, config),
+                }
             })
             .collect();
         TimeView {
@@ -379,7 +419,13 @@ impl TimeView {
         Sde { lat: g.sd.lat - d.sd.lat, lon: g.sd.lon - d.sd.lon }
     }
 
-    fn greedy(&self, dets: &[usize], gts: &[usize], criterion: Criterion, ious: &IouMemo<'_>) -> Vec<Outcome> {
+    fn greedy(
+        &self,
+        dets: &[usize],
+        gts: &[usize],
+        criterion: Criterion,
+        ious: &IouMemo<'_>,
+    ) -> Vec<Outcome> {
         let det_center = |d: usize| self.det[d].center;
         let gt_center = |g: usize| self.gt[g].as_ref().map_or(Vec2::ZERO, |g| g.center);
         let judge: &dyn Judge = match criterion {
@@ -402,7 +448,14 @@ impl TimeView {
         }
     }
 
-    fn record_both(&self, acc: &mut CriteriaAccumulator, dets: &[usize], gts: &[usize], ious: &IouMemo<'_>, seq: u64) {
+    fn record_both(
+        &self,
+        acc: &mut CriteriaAccumulator,
+        dets: &[usize],
+        gts: &[usize],
+        ious: &IouMemo<'_>,
+        seq: u64,
+    ) {
         let sde = self.greedy(dets, gts, Criterion::Sde, ious);
         self.record(&mut acc.sde, &sde, gts, seq);
         let iou = self.greedy(dets, gts, Criterion::Iou, ious);
@@ -445,6 +498,10 @@ struct IouMemo<'f> {
 
 impl IouMemo<'_> {
     fn get(&self, det_idx: usize, gt_idx: usize) -> Option<f64> {
-        *self.memo.borrow_mut().entry((det_idx, gt_idx)).or_insert_with(|| self.pf.iou(det_idx, gt_idx))
+        *self
+            .memo
+            .borrow_mut()
+            .entry((det_idx, gt_idx))
+            .or_insert_with(|| self.pf.iou(det_idx, gt_idx))
     }
 }

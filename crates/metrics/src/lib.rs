@@ -43,7 +43,9 @@ pub mod stats;
 mod support_distance;
 
 pub use ap::{ApAccumulator, ApPair, Interp};
-pub use collision::{CaseStats, CollisionAccumulator, CollisionCase, CollisionSummary, Table1, table1};
+pub use collision::{
+    CaseStats, CollisionAccumulator, CollisionCase, CollisionSummary, Table1, table1,
+};
 pub use config::{Config, DistanceBucket, IouRegion};
 pub use error::MetricsError;
 pub use evaluate::{Evaluation, NO_CLASS, PairAtTime, PairResult};
@@ -52,4 +54,6 @@ pub use frame::{Boundary, Detection, DetectionShape, Ego, Frame, GroundTruth, Ti
 pub use matching::Criterion;
 pub use report::{ApAtTime, BucketAp, ClassAp, CollisionAtTime, Report, SdeSummary};
 pub use sde::{Sde, sde, sde_at};
-pub use support_distance::{Axis, EgoAxes, SupportDistances, support_distance, support_distance_of_range, support_distances};
+pub use support_distance::{
+    Axis, EgoAxes, SupportDistances, support_distance, support_distance_of_range, support_distances,
+};

@@ -50,9 +50,15 @@ impl<'a> Shape<'a> {
         }
         let moved: Cow<'_, [Vec2]> = match motion {
             RigidMotion::Identity => Cow::Borrowed(&self.points),
-            RigidMotion::Move { .. } => Cow::Owned(self.points.iter().map(|&p| motion.apply(p)).collect()),
+            RigidMotion::Move { .. } => {
+                Cow::Owned(self.points.iter().map(|&p| motion.apply(p)).collect())
+            }
         };
-        if self.solid { ring_intersects_box(&moved, ego_box) } else { points_intersect_box(&moved, ego_box) }
+        if self.solid {
+            ring_intersects_box(&moved, ego_box)
+        } else {
+            points_intersect_box(&moved, ego_box)
+        }
     }
 }
 
@@ -117,7 +123,11 @@ pub(crate) fn distance(a: Vec2, b: Vec2) -> f64 {
 }
 
 /// Index of the candidate nearest to `p` within `gate_m` (closed); ties to the first.
-pub(crate) fn nearest_within(p: Vec2, candidates: impl Iterator<Item = (usize, Vec2)>, gate_m: f64) -> Option<usize> {
+pub(crate) fn nearest_within(
+    p: Vec2,
+    candidates: impl Iterator<Item = (usize, Vec2)>,
+    gate_m: f64,
+) -> Option<usize> {
     let mut best: Option<(usize, f64)> = None;
     for (idx, c) in candidates {
         let d = distance(p, c);
@@ -130,24 +140,36 @@ pub(crate) fn nearest_within(p: Vec2, candidates: impl Iterator<Item = (usize, V
 
 impl<'a> PreparedFrame<'a> {
     pub(crate) fn new(frame: &'a Frame, config: &Config) -> PreparedFrame<'a> {
-        let gts: Vec<PreparedGt<'a>> = frame.ground_truth().iter().map(|g| PreparedGt::new(g, config)).collect();
+        let gts: Vec<PreparedGt<'a>> =
+            frame.ground_truth().iter().map(|g| PreparedGt::new(g, config)).collect();
         let dets = frame
             .detections()
             .iter()
             .map(|det| {
                 let center = det.center();
-                let anchor = nearest_within(center, gts.iter().map(|g| g.center()).enumerate(), config.gate_m);
+                let anchor = nearest_within(
+                    center,
+                    gts.iter().map(|g| g.center()).enumerate(),
+                    config.gate_m,
+                );
                 let region = match (config.iou_region, det.bbox(), det.boundary()) {
                     (IouRegion::Box, Some(b), _) => Some(Region::Box(b)),
                     (_, _, Some(Boundary::Polygon(p))) => Some(Region::Polygon(p)),
                     (_, Some(b), _) => Some(Region::Box(b)),
                     (_, None, _) => None,
                 };
-                PreparedDet { det, shape: Shape::new(det.boundary(), det.bbox()), center, anchor, region }
+                PreparedDet {
+                    det,
+                    shape: Shape::new(det.boundary(), det.bbox()),
+                    center,
+                    anchor,
+                    region,
+                }
             })
             .collect();
         let mut by_score: Vec<usize> = (0..frame.detections().len()).collect();
-        by_score.sort_by(|&a, &b| frame.detections()[b].score.total_cmp(&frame.detections()[a].score));
+        by_score
+            .sort_by(|&a, &b| frame.detections()[b].score.total_cmp(&frame.detections()[a].score));
         PreparedFrame { gts, dets, by_score }
     }
 

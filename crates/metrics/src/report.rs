@@ -1,8 +1,8 @@
 //! The results of an evaluation, as plain values (metrics-output.md gives their JSON form).
 
+use crate::Sde;
 use crate::collision::{CollisionSummary, Table1};
 use crate::stats::{mean, median};
-use crate::Sde;
 use std::collections::BTreeMap;
 
 /// SDE-AP@t and SDE-APD@t at one time.
@@ -83,7 +83,8 @@ impl SdeSummary {
         let total: Vec<f64> = sdes.iter().map(Sde::value).collect();
         let lat: Vec<f64> = sdes.iter().map(|s| s.lat.abs()).collect();
         let lon: Vec<f64> = sdes.iter().map(|s| s.lon.abs()).collect();
-        let count = |f: fn(f64, f64) -> bool| sdes.iter().filter(|s| f(s.lat.abs(), s.lon.abs())).count();
+        let count =
+            |f: fn(f64, f64) -> bool| sdes.iter().filter(|s| f(s.lat.abs(), s.lon.abs())).count();
         SdeSummary {
             n: sdes.len(),
             sde_mean: mean(&total),

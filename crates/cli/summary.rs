@@ -1,0 +1,135 @@
+//! The human-readable summary of `egolab eval`.
+
+use egolab_metrics::Report;
+use std::fmt::Write;
+use std::path::Path;
+
+fn num(v: Option<f64>) -> String {
+    v.map_or_else(|| "undefined".to_owned(), |x| format!("{x:.4}"))
+}
+
+fn metres(v: Option<f64>) -> String {
+    v.map_or_else(|| "undefined".to_owned(), |x| format!("{x:.3} m"))
+}
+
+fn share(n: usize, total: usize) -> String {
+    if total == 0 {
+        "undefined".to_owned()
+    } else {
+        format!("{:.1}%", 100.0 * n as f64 / total as f64)
+    }
+}
+
+/// The summary table: AP metrics, per-time metrics, buckets, Table 1, SDE composition and
+/// classes. Fixed precision, so that the text is stable.
+pub fn render(path: &Path, r: &Report, n_pairs: usize) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "egolab eval {}", path.display());
+    let _ = writeln!(
+        s,
+        "{} frames, {} ground truths, {} detections, {} known pairs\n",
+        r.n_frames, r.n_ground_truth, r.n_detections, n_pairs
+    );
+    let _ = writeln!(s, "{:<10} {:>10}", "metric", "value");
+    for (name, v) in
+        [("SDE-AP", r.sde_ap), ("SDE-APD", r.sde_apd), ("IoU-AP", r.iou_ap), ("IoU-APD", r.iou_apd)]
+    {
+        let _ = writeln!(s, "{name:<10} {:>10}", num(v));
+    }
+    let _ = writeln!(s, "\nper time (collisions over known pairs)");
+    let _ = writeln!(
+        s,
+        "{:>6} {:>10} {:>10} {:>6} {:>6} {:>6} {:>10} {:>10} {:>10}",
+        "t (s)", "SDE-AP@t", "SDE-APD@t", "TP", "FP", "FN", "CDA", "mIoU", "mSDE (m)"
+    );
+    for (ap, col) in r.ap_by_t.iter().zip(&r.collision_by_t) {
+        let c = &col.summary;
+        let _ = writeln!(
+            s,
+            "{:>6.2} {:>10} {:>10} {:>6} {:>6} {:>6} {:>10} {:>10} {:>10}",
+            ap.t_s,
+            num(ap.sde_ap),
+            num(ap.sde_apd),
+            c.tp,
+            c.fp,
+            c.fn_,
+            num(c.cda),
+            num(c.miou),
+            num(c.msde)
+        );
+    }
+    let _ = writeln!(s, "\ndistance buckets (t = 0, centre distance to the ego)");
+    let _ = writeln!(s, "{:<14} {:>10} {:>10}", "range (m)", "SDE-AP", "IoU-AP");
+    for b in &r.buckets {
+        let _ = writeln!(
+            s,
+            "{:<14} {:>10} {:>10}",
+            format!("[{}, {})", b.min_m, b.max_m),
+            num(b.sde_ap),
+            num(b.iou_ap)
+        );
+    }
+    let _ = writeln!(s, "\ncollision cases, all times (paper Table 1)");
+    let _ = writeln!(
+        s,
+        "{:<8} {:>10} {:>10} {:>12} {:>12}",
+        "cases", "IoU mean", "IoU median", "SDE mean", "SDE median"
+    );
+    for (name, c) in [("TP", &r.table1.tp), ("FP/FN", &r.table1.fpfn)] {
+        let _ = writeln!(
+            s,
+            "{name:<8} {:>10} {:>10} {:>12} {:>12}",
+            num(c.iou_mean),
+            num(c.iou_median),
+            metres(c.sde_mean),
+            metres(c.sde_median)
+        );
+    }
+    let c = &r.sde_summary;
+    let _ = writeln!(s, "\nSDE of known pairs at t = 0 ({} pairs)", c.n);
+    let _ = writeln!(s, "{:<8} {:>12} {:>12} {:>10}", "part", "mean", "median", "is max");
+    let _ = writeln!(
+        s,
+        "{:<8} {:>12} {:>12} {:>10}",
+        "SDE",
+        metres(c.sde_mean),
+        metres(c.sde_median),
+        ""
+    );
+    let _ = writeln!(
+        s,
+        "{:<8} {:>12} {:>12} {:>10}",
+        "|lat|",
+        metres(c.lat_mean),
+        metres(c.lat_median),
+        share(c.lat_max, c.n)
+    );
+    let _ = writeln!(
+        s,
+        "{:<8} {:>12} {:>12} {:>10}",
+        "|lon|",
+        metres(c.lon_mean),
+        metres(c.lon_median),
+        share(c.lon_max, c.n)
+    );
+    let _ = writeln!(s, "{:<8} {:>12} {:>12} {:>10}", "ties", "", "", share(c.ties, c.n));
+    if let Some(classes) = &r.by_class {
+        let _ = writeln!(s, "\nper class (t = 0)");
+        let _ = writeln!(
+            s,
+            "{:<16} {:>10} {:>10} {:>10} {:>10}",
+            "class", "SDE-AP", "SDE-APD", "IoU-AP", "IoU-APD"
+        );
+        for (name, c) in classes {
+            let _ = writeln!(
+                s,
+                "{name:<16} {:>10} {:>10} {:>10} {:>10}",
+                num(c.sde_ap),
+                num(c.sde_apd),
+                num(c.iou_ap),
+                num(c.iou_apd)
+            );
+        }
+    }
+    s
+}

@@ -1,0 +1,245 @@
+//! Writing `egolab.metrics/1` (shared/spec/metrics-output.md): keys exactly as specified, in
+//! the order of its example, undefined values as `null`, floats in shortest round-trip form.
+
+use egolab_metrics::{Config, Interp, IouRegion, PairResult, Report};
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// The format tag of the output.
+pub const METRICS_FORMAT: &str = "egolab.metrics/1";
+
+/// A known pair with the ids the output names it by.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NamedPair {
+    /// The frame's id.
+    pub frame: String,
+    /// The ground truth's id.
+    pub gt: String,
+    /// The pair's results.
+    pub result: PairResult,
+}
+
+#[derive(Serialize)]
+struct Output<'a> {
+    format: &'static str,
+    config: ConfigOut,
+    pairs: Vec<PairOut<'a>>,
+    ap: ApOut,
+    collision: CollisionOut,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    by_class: Option<BTreeMap<&'a str, ClassOut>>,
+}
+
+#[derive(Serialize)]
+struct ConfigOut {
+    delta: f64,
+    beta: f64,
+    gate: f64,
+    dmin: f64,
+    iou_thr: f64,
+    ego_scale: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    iou_region: Option<&'static str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    interp: Option<&'static str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    buckets: Option<Vec<[f64; 2]>>,
+}
+
+#[derive(Serialize)]
+struct PairOut<'a> {
+    frame: &'a str,
+    gt: &'a str,
+    detection: usize,
+    iou: Option<f64>,
+    by_t: Vec<PairTimeOut>,
+}
+
+#[derive(Serialize)]
+struct PairTimeOut {
+    t: f64,
+    sde: f64,
+    sde_lat: f64,
+    sde_lon: f64,
+    gt_collision: bool,
+    pred_collision: bool,
+}
+
+#[derive(Serialize)]
+struct ApOut {
+    sde_ap: Option<f64>,
+    sde_apd: Option<f64>,
+    iou_ap: Option<f64>,
+    iou_apd: Option<f64>,
+    by_t: Vec<ApTimeOut>,
+    buckets: Vec<BucketOut>,
+}
+
+#[derive(Serialize)]
+struct ApTimeOut {
+    t: f64,
+    sde_ap: Option<f64>,
+    sde_apd: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct BucketOut {
+    min: f64,
+    max: f64,
+    sde_ap: Option<f64>,
+    iou_ap: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct CollisionOut {
+    by_t: Vec<CollisionTimeOut>,
+    table1: Table1Out,
+}
+
+#[derive(Serialize)]
+struct CollisionTimeOut {
+    t: f64,
+    tp: u64,
+    fp: u64,
+    #[serde(rename = "fn")]
+    fn_: u64,
+    cda: Option<f64>,
+    miou: Option<f64>,
+    msde: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct Table1Out {
+    tp: StatsOut,
+    fpfn: StatsOut,
+}
+
+#[derive(Serialize)]
+struct StatsOut {
+    iou_mean: Option<f64>,
+    iou_median: Option<f64>,
+    sde_mean: Option<f64>,
+    sde_median: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct ClassOut {
+    sde_ap: Option<f64>,
+    sde_apd: Option<f64>,
+    iou_ap: Option<f64>,
+    iou_apd: Option<f64>,
+}
+
+fn config_out(config: &Config) -> ConfigOut {
+    let defaults = Config::default();
+    ConfigOut {
+        delta: config.delta_m,
+        beta: config.beta,
+        gate: config.gate_m,
+        dmin: config.d_min_m,
+        iou_thr: config.iou_thr,
+        ego_scale: config.ego_scale,
+        iou_region: (config.iou_region != IouRegion::Boundary).then_some("box"),
+        interp: (config.interp != Interp::AllPoint).then_some("101"),
+        buckets: (config.buckets != defaults.buckets)
+            .then(|| config.buckets.iter().map(|b| [b.min_m, b.max_m]).collect()),
+    }
+}
+
+fn stats_out(s: &egolab_metrics::CaseStats) -> StatsOut {
+    StatsOut {
+        iou_mean: s.iou_mean,
+        iou_median: s.iou_median,
+        sde_mean: s.sde_mean,
+        sde_median: s.sde_median,
+    }
+}
+
+/// The `egolab.metrics/1` document of an evaluation, as pretty JSON with a final newline.
+pub fn metrics_json(config: &Config, report: &Report, pairs: &[NamedPair]) -> String {
+    let output = Output {
+        format: METRICS_FORMAT,
+        config: config_out(config),
+        pairs: pairs
+            .iter()
+            .map(|p| PairOut {
+                frame: &p.frame,
+                gt: &p.gt,
+                detection: p.result.det_idx,
+                iou: p.result.iou,
+                by_t: p
+                    .result
+                    .by_t
+                    .iter()
+                    .map(|a| PairTimeOut {
+                        t: a.t_s,
+                        sde: a.sde.value(),
+                        sde_lat: a.sde.lat,
+                        sde_lon: a.sde.lon,
+                        gt_collision: a.gt_collision,
+                        pred_collision: a.pred_collision,
+                    })
+                    .collect(),
+            })
+            .collect(),
+        ap: ApOut {
+            sde_ap: report.sde_ap,
+            sde_apd: report.sde_apd,
+            iou_ap: report.iou_ap,
+            iou_apd: report.iou_apd,
+            by_t: report
+                .ap_by_t
+                .iter()
+                .map(|a| ApTimeOut { t: a.t_s, sde_ap: a.sde_ap, sde_apd: a.sde_apd })
+                .collect(),
+            buckets: report
+                .buckets
+                .iter()
+                .map(|b| BucketOut {
+                    min: b.min_m,
+                    max: b.max_m,
+                    sde_ap: b.sde_ap,
+                    iou_ap: b.iou_ap,
+                })
+                .collect(),
+        },
+        collision: CollisionOut {
+            by_t: report
+                .collision_by_t
+                .iter()
+                .map(|c| CollisionTimeOut {
+                    t: c.t_s,
+                    tp: c.summary.tp,
+                    fp: c.summary.fp,
+                    fn_: c.summary.fn_,
+                    cda: c.summary.cda,
+                    miou: c.summary.miou,
+                    msde: c.summary.msde,
+                })
+                .collect(),
+            table1: Table1Out {
+                tp: stats_out(&report.table1.tp),
+                fpfn: stats_out(&report.table1.fpfn),
+            },
+        },
+        by_class: report.by_class.as_ref().map(|classes| {
+            classes
+                .iter()
+                .map(|(name, c)| {
+                    (
+                        name.as_str(),
+                        ClassOut {
+                            sde_ap: c.sde_ap,
+                            sde_apd: c.sde_apd,
+                            iou_ap: c.iou_ap,
+                            iou_apd: c.iou_apd,
+                        },
+                    )
+                })
+                .collect()
+        }),
+    };
+    let mut text = serde_json::to_string_pretty(&output).expect("plain data serializes");
+    text.push('\n');
+    text
+}
