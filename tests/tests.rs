@@ -1,0 +1,8 @@
+//! End-to-end tests of the `egolab` binary and checks against independent references
+//! (shapely, jsonschema) installed into a pinned venv under `target/`.
+
+mod support;
+
+mod cli_eval;
+mod iou_oracle;
+mod schema;
