@@ -4,14 +4,10 @@ use crate::args::{EvalArgs, InterpArg, IouRegionArg, MetricArgs};
 use crate::exit::{self, BadInput};
 use crate::{output, summary};
 use anyhow::Context;
-use egolab_frames::{NamedPair, read_frames};
+use egolab_frames::{NamedPair, read_frames_with};
 use egolab_metrics::{Config, DistanceBucket, Evaluation, Frame, Interp, IouRegion};
 use std::io::Read;
 use std::path::Path;
-use std::sync::mpsc;
-
-/// Frames in flight between the parsing thread and the evaluating one.
-const PIPELINE_DEPTH: usize = 64;
 
 fn config(args: &MetricArgs) -> anyhow::Result<Config> {
     let config = Config {
@@ -48,33 +44,44 @@ fn open(path: &Path) -> anyhow::Result<Box<dyn Read + Send>> {
     if path == Path::new("-") {
         return Ok(Box::new(std::io::stdin()));
     }
-    let file = std::fs::File::open(path)
-        .with_context(|| format!("opening frames file {}", path.display()))?;
+    let file = std::fs::File::open(path).with_context(|| format!("opening frames file {}", path.display()))?;
     Ok(Box::new(file))
 }
 
-/// Reads `path` on a second thread while `on_frame` runs on this one: parsing and evaluating
-/// overlap on two cores, and the frames still reach `on_frame` in file order.
-fn stream_frames(path: &Path, mut on_frame: impl FnMut(Frame)) -> anyhow::Result<usize> {
+/// Threads for parsing and evaluating frames: every core (the splitter and the in-order merge
+/// are light and share them).
+fn threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// Streams the frames of `path` through `map` in parallel and into `consume` in file order.
+fn stream_frames<T: Send>(path: &Path, map: impl Fn(Frame) -> T + Sync, consume: impl FnMut(T)) -> anyhow::Result<usize> {
     let input = open(path)?;
-    let (send, receive) = mpsc::sync_channel::<Frame>(PIPELINE_DEPTH);
-    let parser = std::thread::spawn(move || read_frames(input, |frame| drop(send.send(frame))));
-    for frame in receive {
-        on_frame(frame);
-    }
-    let n = parser.join().map_err(|_| anyhow::anyhow!("the frames parser panicked"))?;
-    n.with_context(|| format!("reading frames file {}", path.display()))
+    read_frames_with(input, threads(), map, consume).with_context(|| format!("reading frames file {}", path.display()))
 }
 
 pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
     let config = config(&args.metric)?;
     let mut evaluation = Evaluation::new(config.clone())?;
     let mut pairs: Vec<NamedPair> = Vec::new();
-    stream_frames(&args.frames, |frame| {
-        for result in evaluation.add_frame(&frame) {
-            let gt = frame.ground_truth()[result.gt_idx].id.clone();
-            pairs.push(NamedPair { frame: frame.id().to_owned(), gt, result });
-        }
+    // Each frame is evaluated on its own, on any thread, into a one-frame evaluation; merged
+    // in file order these equal, bit for bit, one evaluation of the whole file.
+    let evaluate_frame = |frame: Frame| {
+        let mut one = Evaluation::new(config.clone()).expect("the config was validated");
+        let named: Vec<NamedPair> = one
+            .add_frame(&frame)
+            .into_iter()
+            .map(|result| NamedPair {
+                frame: frame.id().to_owned(),
+                gt: frame.ground_truth()[result.gt_idx].id.clone(),
+                result,
+            })
+            .collect();
+        (one, named)
+    };
+    stream_frames(&args.frames, evaluate_frame, |(one, named)| {
+        evaluation.merge(&one).expect("same config");
+        pairs.extend(named);
     })?;
     let report = evaluation.finish();
     let text = if args.json {
@@ -89,11 +96,15 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
 pub fn validate(path: &Path) -> anyhow::Result<u8> {
     let mut n_frames = 0;
     let (mut n_gt, mut n_det) = (0, 0);
-    stream_frames(path, |frame| {
-        n_frames += 1;
-        n_gt += frame.ground_truth().len();
-        n_det += frame.detections().len();
-    })?;
+    stream_frames(
+        path,
+        |frame| (frame.ground_truth().len(), frame.detections().len()),
+        |(gts, dets)| {
+            n_frames += 1;
+            n_gt += gts;
+            n_det += dets;
+        },
+    )?;
     output::write_stdout(&format!(
         "{}: valid egolab.frames/1 ({n_frames} frames, {n_gt} ground truths, {n_det} detections)\n",
         path.display()

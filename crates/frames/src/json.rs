@@ -1,11 +1,16 @@
-//! A JSON tree that keeps what `serde_json::Value` throws away: duplicate keys and key order.
+//! A small JSON parser into a tree that keeps what `serde_json::Value` throws away: duplicate
+//! keys and key order.
 //!
-//! eval-format.md makes duplicate keys an error, and the error must name the field, so the
-//! tree keeps every entry and the validator reports them. Numbers are `f64`, parsed exactly
-//! (serde_json's `float_roundtrip`; metrics.md, exact rule 11).
+//! eval-format.md makes duplicate keys an error that names the field, so the tree keeps every
+//! entry and the validator reports them. Numbers are parsed by `str::parse::<f64>`, which is
+//! correctly rounded: the shortest decimal naming a double gives that double (metrics.md,
+//! exact rule 11). It is our own parser rather than serde_json's because serde_json's exact
+//! float mode (`float_roundtrip`) parsed our float-heavy files at about 50 MB/s, a tenth of
+//! what this achieves, and because frames are parsed from byte slices in parallel.
+//!
+//! Grammar: RFC 8259. NaN and Infinity are not JSON and are rejected with their position.
 
-use serde::de::{Deserialize, Deserializer, MapAccess, SeqAccess, Visitor};
-use std::fmt;
+use std::borrow::Cow;
 
 /// A parsed JSON value.
 #[derive(Clone, Debug, PartialEq)]
@@ -16,7 +21,7 @@ pub(crate) enum Json {
     String(String),
     Array(Vec<Json>),
     /// Entries in document order, duplicates included.
-    Object(Vec<(String, Json)>),
+    Object(Vec<(Cow<'static, str>, Json)>),
 }
 
 impl Json {
@@ -62,62 +67,304 @@ impl Json {
     }
 }
 
-impl<'de> Deserialize<'de> for Json {
-    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Json, D::Error> {
-        deserializer.deserialize_any(JsonVisitor)
+/// A syntax error at a byte offset of the parsed slice.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub(crate) struct SyntaxError {
+    pub(crate) offset: usize,
+    pub(crate) message: String,
+}
+
+/// Nesting deeper than this is rejected rather than risking the stack.
+const MAX_DEPTH: usize = 128;
+
+/// Parses one complete JSON value (with surrounding white space) from `bytes`.
+pub(crate) fn parse(bytes: &[u8]) -> Result<Json, SyntaxError> {
+    // One UTF-8 check for the whole value; then every slice taken at an ASCII delimiter is a
+    // valid `str` for free.
+    let text = std::str::from_utf8(bytes)
+        .map_err(|e| SyntaxError { offset: e.valid_up_to(), message: "invalid UTF-8".into() })?;
+    let mut p = Parser { text, bytes, pos: 0 };
+    p.skip_ws();
+    let value = p.value(0)?;
+    p.skip_ws();
+    if p.pos < bytes.len() {
+        return Err(p.error("trailing characters after the value"));
+    }
+    Ok(value)
+}
+
+/// Parses a JSON string literal (with its quotes), as the splitter finds keys.
+pub(crate) fn parse_string(bytes: &[u8]) -> Result<String, SyntaxError> {
+    let text = std::str::from_utf8(bytes)
+        .map_err(|e| SyntaxError { offset: e.valid_up_to(), message: "invalid UTF-8".into() })?;
+    let mut p = Parser { text, bytes, pos: 0 };
+    p.string().map(|k| k.into_owned())
+}
+
+/// Keys of the format, kept without an allocation each.
+const KNOWN_KEYS: &[&str] = &[
+    "t", "x", "y", "theta", "id", "box", "boundary", "polygon", "points", "poses", "class", "score",
+    "object_id", "length", "width", "ego", "ground_truth", "detections", "format", "frames",
+];
+
+struct Parser<'a> {
+    text: &'a str,
+    bytes: &'a [u8],
+    pos: usize,
+}
+
+impl<'a> Parser<'a> {
+    fn error(&self, message: &str) -> SyntaxError {
+        SyntaxError { offset: self.pos, message: message.to_owned() }
+    }
+
+    fn peek(&self) -> Option<u8> {
+        self.bytes.get(self.pos).copied()
+    }
+
+    fn skip_ws(&mut self) {
+        while let Some(b' ' | b'\t' | b'\n' | b'\r') = self.peek() {
+            self.pos += 1;
+        }
+    }
+
+    fn value(&mut self, depth: usize) -> Result<Json, SyntaxError> {
+        if depth > MAX_DEPTH {
+            return Err(self.error("nesting too deep"));
+        }
+        match self.peek() {
+            None => Err(self.error("unexpected end of input, expected a value")),
+            Some(b'{') => self.object(depth),
+            Some(b'[') => self.array(depth),
+            Some(b'"') => self.string().map(|s| Json::String(s.into_owned())),
+            Some(b't') => self.literal("true", Json::Bool(true)),
+            Some(b'f') => self.literal("false", Json::Bool(false)),
+            Some(b'n') => self.literal("null", Json::Null),
+            Some(b'-' | b'0'..=b'9') => self.number(),
+            Some(b'N' | b'I') => Err(self.error("NaN and Infinity are not JSON numbers")),
+            Some(_) => Err(self.error("expected a value")),
+        }
+    }
+
+    fn literal(&mut self, word: &str, value: Json) -> Result<Json, SyntaxError> {
+        if self.bytes[self.pos..].starts_with(word.as_bytes()) {
+            self.pos += word.len();
+            Ok(value)
+        } else {
+            Err(self.error("expected a value"))
+        }
+    }
+
+    fn object(&mut self, depth: usize) -> Result<Json, SyntaxError> {
+        self.pos += 1;
+        let mut entries = Vec::new();
+        self.skip_ws();
+        if self.peek() == Some(b'}') {
+            self.pos += 1;
+            return Ok(Json::Object(entries));
+        }
+        loop {
+            self.skip_ws();
+            if self.peek() != Some(b'"') {
+                return Err(self.error("expected a string key"));
+            }
+            let key = match self.string()? {
+                Cow::Borrowed(k) => KNOWN_KEYS.iter().find(|&&known| known == k).map_or_else(|| Cow::Owned(k.to_owned()), |&known| Cow::Borrowed(known)),
+                Cow::Owned(k) => Cow::Owned(k),
+            };
+            self.skip_ws();
+            if self.peek() != Some(b':') {
+                return Err(self.error("expected ':' after the key"));
+            }
+            self.pos += 1;
+            self.skip_ws();
+            let value = self.value(depth + 1)?;
+            entries.push((key, value));
+            self.skip_ws();
+            match self.peek() {
+                Some(b',') => self.pos += 1,
+                Some(b'}') => {
+                    self.pos += 1;
+                    return Ok(Json::Object(entries));
+                }
+                _ => return Err(self.error("expected ',' or '}'")),
+            }
+        }
+    }
+
+    fn array(&mut self, depth: usize) -> Result<Json, SyntaxError> {
+        self.pos += 1;
+        let mut items = Vec::new();
+        self.skip_ws();
+        if self.peek() == Some(b']') {
+            self.pos += 1;
+            return Ok(Json::Array(items));
+        }
+        loop {
+            self.skip_ws();
+            items.push(self.value(depth + 1)?);
+            self.skip_ws();
+            match self.peek() {
+                Some(b',') => self.pos += 1,
+                Some(b']') => {
+                    self.pos += 1;
+                    return Ok(Json::Array(items));
+                }
+                _ => return Err(self.error("expected ',' or ']'")),
+            }
+        }
+    }
+
+    fn digits(&mut self) -> usize {
+        let start = self.pos;
+        while let Some(b'0'..=b'9') = self.peek() {
+            self.pos += 1;
+        }
+        self.pos - start
+    }
+
+    fn number(&mut self) -> Result<Json, SyntaxError> {
+        let start = self.pos;
+        if self.peek() == Some(b'-') {
+            self.pos += 1;
+        }
+        match self.peek() {
+            Some(b'0') => self.pos += 1,
+            Some(b'1'..=b'9') => {
+                self.digits();
+            }
+            Some(b'I') => return Err(self.error("NaN and Infinity are not JSON numbers")),
+            _ => return Err(self.error("expected a digit")),
+        }
+        if self.peek() == Some(b'.') {
+            self.pos += 1;
+            if self.digits() == 0 {
+                return Err(self.error("expected a digit after the decimal point"));
+            }
+        }
+        if let Some(b'e' | b'E') = self.peek() {
+            self.pos += 1;
+            if let Some(b'+' | b'-') = self.peek() {
+                self.pos += 1;
+            }
+            if self.digits() == 0 {
+                return Err(self.error("expected a digit in the exponent"));
+            }
+        }
+        let text = &self.text[start..self.pos];
+        let value: f64 = text.parse().map_err(|_| SyntaxError { offset: start, message: "invalid number".into() })?;
+        if !value.is_finite() {
+            return Err(SyntaxError { offset: start, message: format!("number {text} is out of range") });
+        }
+        Ok(Json::Number(value))
+    }
+
+    /// A string literal: borrowed from the input when it has no escape.
+    fn string(&mut self) -> Result<Cow<'a, str>, SyntaxError> {
+        self.pos += 1;
+        let mut out: Option<String> = None;
+        loop {
+            let start = self.pos;
+            while let Some(b) = self.peek() {
+                if b == b'"' || b == b'\\' || b < 0x20 {
+                    break;
+                }
+                self.pos += 1;
+            }
+            let run = &self.text[start..self.pos];
+            match self.peek() {
+                None => return Err(self.error("unterminated string")),
+                Some(b'"') => {
+                    self.pos += 1;
+                    return Ok(match out {
+                        None => Cow::Borrowed(run),
+                        Some(mut owned) => {
+                            owned.push_str(run);
+                            Cow::Owned(owned)
+                        }
+                    });
+                }
+                Some(b'\\') => {
+                    self.pos += 1;
+                    let c = self.escape()?;
+                    let owned = out.get_or_insert_with(String::new);
+                    owned.push_str(run);
+                    owned.push(c);
+                }
+                Some(_) => return Err(self.error("control character in string")),
+            }
+        }
+    }
+
+    fn hex4(&mut self) -> Result<u32, SyntaxError> {
+        let digits = self.bytes.get(self.pos..self.pos + 4).ok_or_else(|| self.error("truncated \\u escape"))?;
+        let text = std::str::from_utf8(digits).map_err(|_| self.error("invalid \\u escape"))?;
+        let v = u32::from_str_radix(text, 16).map_err(|_| self.error("invalid \\u escape"))?;
+        self.pos += 4;
+        Ok(v)
+    }
+
+    fn escape(&mut self) -> Result<char, SyntaxError> {
+        let b = self.peek().ok_or_else(|| self.error("unterminated string"))?;
+        self.pos += 1;
+        Ok(match b {
+            b'"' => '"',
+            b'\\' => '\\',
+            b'/' => '/',
+            b'b' => '\u{8}',
+            b'f' => '\u{c}',
+            b'n' => '\n',
+            b'r' => '\r',
+            b't' => '\t',
+            b'u' => {
+                let hi = self.hex4()?;
+                let code = if (0xD800..0xDC00).contains(&hi) {
+                    if !self.bytes[self.pos..].starts_with(b"\\u") {
+                        return Err(self.error("unpaired surrogate in \\u escape"));
+                    }
+                    self.pos += 2;
+                    let lo = self.hex4()?;
+                    if !(0xDC00..0xE000).contains(&lo) {
+                        return Err(self.error("unpaired surrogate in \\u escape"));
+                    }
+                    0x10000 + ((hi - 0xD800) << 10) + (lo - 0xDC00)
+                } else {
+                    hi
+                };
+                char::from_u32(code).ok_or_else(|| self.error("invalid \\u escape"))?
+            }
+            _ => return Err(self.error("invalid escape")),
+        })
     }
 }
 
-struct JsonVisitor;
+#[cfg(test)]
+mod tests {
+    use super::*;
 
-impl<'de> Visitor<'de> for JsonVisitor {
-    type Value = Json;
-
-    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str("a JSON value")
+    #[test]
+    fn parses_values_and_keeps_duplicate_keys() {
+        let v = parse(br#" {"a": [1, -2.5e3, true, null], "a": "x\u00e9\ud83d\ude00\n"} "#).unwrap();
+        let Json::Object(entries) = v else { panic!("not an object") };
+        assert_eq!(entries.len(), 2);
+        assert_eq!(entries[0].1, Json::Array(vec![Json::Number(1.0), Json::Number(-2500.0), Json::Bool(true), Json::Null]));
+        assert_eq!(entries[1].1, Json::String("x\u{e9}\u{1f600}\n".into()));
     }
 
-    fn visit_unit<E>(self) -> Result<Json, E> {
-        Ok(Json::Null)
-    }
-
-    fn visit_bool<E>(self, v: bool) -> Result<Json, E> {
-        Ok(Json::Bool(v))
-    }
-
-    fn visit_u64<E>(self, v: u64) -> Result<Json, E> {
-        Ok(Json::Number(v as f64))
-    }
-
-    fn visit_i64<E>(self, v: i64) -> Result<Json, E> {
-        Ok(Json::Number(v as f64))
-    }
-
-    fn visit_f64<E>(self, v: f64) -> Result<Json, E> {
-        Ok(Json::Number(v))
-    }
-
-    fn visit_str<E>(self, v: &str) -> Result<Json, E> {
-        Ok(Json::String(v.to_owned()))
-    }
-
-    fn visit_string<E>(self, v: String) -> Result<Json, E> {
-        Ok(Json::String(v))
-    }
-
-    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Json, A::Error> {
-        let mut items = Vec::with_capacity(seq.size_hint().unwrap_or(0));
-        while let Some(item) = seq.next_element()? {
-            items.push(item);
+    #[test]
+    fn numbers_are_correctly_rounded() {
+        // The shortest decimal of each double parses back to it (exact rule 11).
+        for x in [0.1, 1.0 / 3.0, 5e-324, 1.7976931348623157e308, 12.050000000000001, 2.2250738585072014e-308] {
+            let text = format!("{x:?}");
+            assert_eq!(parse(text.as_bytes()).unwrap(), Json::Number(x), "{text}");
         }
-        Ok(Json::Array(items))
     }
 
-    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Json, A::Error> {
-        let mut entries = Vec::new();
-        while let Some((key, value)) = map.next_entry::<String, Json>()? {
-            entries.push((key, value));
+    #[test]
+    fn rejects_what_is_not_json() {
+        for (text, offset) in [("[1, NaN]", 4), ("[Infinity]", 1), ("[-Infinity]", 2), ("[01]", 2), ("[1.]", 3), ("{\"a\" 1}", 5), ("[1,]", 3), ("1e999", 0), ("\"a", 2), ("[1] x", 4)] {
+            let err = parse(text.as_bytes()).unwrap_err();
+            assert_eq!(err.offset, offset, "{text}: {err:?}");
         }
-        Ok(Json::Object(entries))
     }
 }

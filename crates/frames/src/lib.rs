@@ -1,10 +1,11 @@
 //! The file formats at egolab's boundary: `egolab.frames/1` in, `egolab.metrics/1` out.
 //!
 //! # Overview
-//! [`read_frames`] streams a frames file (shared/spec/eval-format.md): each frame is parsed
-//! into a small JSON tree, checked against the format's declaration, turned into a validated
-//! [`egolab_metrics::Frame`] and handed to the caller, so memory holds one frame's tree at a
-//! time. Every problem is collected with its frame, object and field ([`Problem`]).
+//! [`read_frames`] streams a frames file (shared/spec/eval-format.md): the file's top level is
+//! walked as it is read, each frame is cut out, parsed into a small JSON tree, checked against
+//! the format's declaration, turned into a validated [`egolab_metrics::Frame`] and handed to
+//! the caller, so memory holds only the frames in flight. [`read_frames_with`] does the same
+//! with frames parsed on several threads, delivered in file order. Every problem is collected with its frame, object and field ([`Problem`]).
 //! [`metrics_json`] writes the output of shared/spec/metrics-output.md, and
 //! [`frames_schema`] generates the JSON Schema of the input from the same declaration the
 //! validator uses.
@@ -26,9 +27,10 @@ mod error;
 mod json;
 mod read;
 mod spec;
+mod split;
 mod write;
 
 pub use error::{FramesError, Problem};
-pub use read::{MAX_PROBLEMS, read_frames};
+pub use read::{MAX_PROBLEMS, read_frames, read_frames_with};
 pub use spec::{FORMAT, frames_schema};
 pub use write::{METRICS_FORMAT, NamedPair, metrics_json};

@@ -2,104 +2,239 @@
 //! time, so a file of any size costs one frame's JSON tree plus what the caller keeps.
 
 use crate::error::{FramesError, Problem};
-use crate::json::Json;
+use crate::json::{self, Json};
 use crate::spec::{self, FORMAT, FRAME, Type};
+use crate::split::{Item, Located, Splitter};
 use egolab_geom::{Box2, GeomError, PointSet, Polygon, Pose2, Vec2};
-use egolab_metrics::{
-    Boundary, Detection, DetectionShape, Ego, Frame, GroundTruth, MetricsError, TimedPose,
-};
-use serde::de::{DeserializeSeed, Deserializer, IgnoredAny, MapAccess, SeqAccess, Visitor};
-use std::collections::HashSet;
-use std::fmt;
+use egolab_metrics::{Boundary, Detection, DetectionShape, Ego, Frame, GroundTruth, MetricsError, TimedPose};
+use std::collections::{BTreeMap, HashSet};
 use std::io::Read;
+use std::sync::{Mutex, mpsc};
 
 /// At most this many problems are kept; the rest are counted.
 pub const MAX_PROBLEMS: usize = 200;
 
-/// Reads a frames file from `reader`, calling `on_frame` with each valid frame in file order
-/// until the first problem; then the rest of the file is still checked, so that every
-/// problem is reported, but no further frame is handed over.
-///
-/// Returns the number of frames. With any problem the result is [`FramesError::Invalid`] and
-/// what `on_frame` received must be discarded.
-pub fn read_frames<R: Read>(input: R, on_frame: impl FnMut(Frame)) -> Result<usize, FramesError> {
-    let mut reader =
-        Reader { on_frame, problems: Vec::new(), total: 0, n_frames: 0, ids: HashSet::new() };
-    let mut de =
-        serde_json::Deserializer::from_reader(std::io::BufReader::with_capacity(1 << 20, input));
-    let seen = de.deserialize_map(FileVisitor { reader: &mut reader }).map_err(syntax)?;
-    de.end().map_err(syntax)?;
-    for (field, present) in [("format", seen.0), ("frames", seen.1)] {
-        if !present {
-            reader.problem(None, None, field.to_owned(), "missing required field".to_owned());
+/// Frames waiting for a worker, per worker.
+const QUEUE_PER_THREAD: usize = 16;
+
+/// Reads a frames file from `input`, calling `on_frame` with each valid frame in file order.
+/// See [`read_frames_with`]; this one works on the calling thread alone.
+pub fn read_frames<R: Read>(input: R, mut on_frame: impl FnMut(Frame)) -> Result<usize, FramesError> {
+    let mut file = FileCheck::default();
+    let mut splitter = Splitter::new(input);
+    splitter.run(|item| {
+        match item {
+            Item::Frame(raw) => {
+                let index = file.n_frames;
+                file.n_frames += 1;
+                let parsed = parse_frame(index, &raw)?;
+                if let Some(frame) = file.accept(parsed) {
+                    on_frame(frame);
+                }
+            }
+            other => file.top_level(other),
         }
-    }
-    if reader.total > 0 {
-        return Err(FramesError::Invalid { problems: reader.problems, total: reader.total });
-    }
-    Ok(reader.n_frames)
+        Ok(())
+    })?;
+    file.finish()
 }
 
-fn syntax(err: serde_json::Error) -> FramesError {
-    if err.is_io() {
-        return FramesError::Io(std::io::Error::other(err));
+/// Reads a frames file from `input` streaming, on `threads` threads: the file is cut into
+/// frames on one, each frame is parsed, checked and passed through `map` on the others, and
+/// `consume` receives the mapped frames in file order on the calling thread.
+///
+/// Frames are handed over until the first problem; the rest of the file is still checked, so
+/// that every problem is reported, but no further frame reaches `consume`. With any problem
+/// the result is [`FramesError::Invalid`] and what `consume` received must be discarded.
+/// Memory holds the frames in flight (a few per thread) and what `consume` keeps.
+pub fn read_frames_with<R, T>(
+    input: R,
+    threads: usize,
+    map: impl Fn(Frame) -> T + Sync,
+    mut consume: impl FnMut(T),
+) -> Result<usize, FramesError>
+where
+    R: Read + Send,
+    T: Send,
+{
+    if threads <= 1 {
+        return read_frames(input, |frame| consume(map(frame)));
     }
-    let full = err.to_string();
-    let suffix = format!(" at line {} column {}", err.line(), err.column());
-    let message = full.strip_suffix(&suffix).unwrap_or(&full).to_owned();
-    FramesError::Syntax { line: err.line(), column: err.column(), message }
+    let (work_tx, work_rx) = mpsc::sync_channel::<(usize, Located)>(threads * QUEUE_PER_THREAD);
+    let work_rx = Mutex::new(work_rx);
+    let (done_tx, done_rx) = mpsc::sync_channel::<(usize, Result<Parsed<T>, FramesError>)>(threads * QUEUE_PER_THREAD);
+    std::thread::scope(|scope| {
+        let splitter = scope.spawn(move || {
+            let mut top = Vec::new();
+            let mut index = 0;
+            let run = Splitter::new(input).run(|item| {
+                match item {
+                    Item::Frame(raw) => {
+                        // A closed channel means the reader gave up; stop quietly.
+                        let _ = work_tx.send((index, raw));
+                        index += 1;
+                    }
+                    other => top.push(other),
+                }
+                Ok(())
+            });
+            (run, top)
+        });
+        for _ in 0..threads {
+            let done_tx = done_tx.clone();
+            let (work_rx, map) = (&work_rx, &map);
+            scope.spawn(move || {
+                loop {
+                    let next = work_rx.lock().map(|rx| rx.recv());
+                    let Ok(Ok((index, raw))) = next else { break };
+                    let result = parse_frame(index, &raw).map(|p| p.map(map));
+                    if done_tx.send((index, result)).is_err() {
+                        break;
+                    }
+                }
+            });
+        }
+        drop(done_tx);
+        let mut file = FileCheck::default();
+        let mut waiting: BTreeMap<usize, Result<Parsed<T>, FramesError>> = BTreeMap::new();
+        let mut fatal: Option<FramesError> = None;
+        for (index, result) in done_rx {
+            waiting.insert(index, result);
+            while let Some(result) = waiting.remove(&file.n_frames) {
+                file.n_frames += 1;
+                match result {
+                    Ok(parsed) => {
+                        if let Some(mapped) = file.accept(parsed) {
+                            consume(mapped);
+                        }
+                    }
+                    Err(e) => {
+                        fatal.get_or_insert(e);
+                    }
+                }
+            }
+        }
+        let (run, top) = splitter.join().map_err(|_| FramesError::Io(std::io::Error::other("the frames splitter panicked")))?;
+        run?;
+        if let Some(e) = fatal {
+            return Err(e);
+        }
+        for item in top {
+            file.top_level(item);
+        }
+        file.finish()
+    })
 }
 
-struct Reader<F> {
-    on_frame: F,
+/// One frame, parsed and checked: the value, or its problems. `id` is the frame's id when it
+/// has a usable one (for the file-wide duplicate check).
+struct Parsed<T> {
+    id: Option<String>,
+    label: String,
+    value: Result<T, Vec<(Option<String>, String, String)>>,
+}
+
+impl<T> Parsed<T> {
+    fn map<U>(self, f: impl FnOnce(T) -> U) -> Parsed<U> {
+        Parsed { id: self.id, label: self.label, value: self.value.map(f) }
+    }
+}
+
+/// Parses and checks one frame on its own (anything file-wide is [`FileCheck`]'s).
+fn parse_frame(index: usize, raw: &Located) -> Result<Parsed<Frame>, FramesError> {
+    let json = json::parse(&raw.bytes).map_err(|e| raw.syntax(e))?;
+    let id = json.get("id").and_then(Json::as_str).map(str::to_owned);
+    let label = match &id {
+        Some(id) => format!("frame {id:?}"),
+        None => format!("frame {index}"),
+    };
+    let mut mismatches = Vec::new();
+    spec::check(&json, &Type::Object(&FRAME), "", &mut mismatches);
+    let value = if mismatches.is_empty() { convert_frame(&json) } else { Err(mismatches) };
+    let value = value.map_err(|found| {
+        found
+            .into_iter()
+            .map(|(path, message)| {
+                let (object, field) = locate(&json, &path);
+                (object, field, message)
+            })
+            .collect()
+    });
+    Ok(Parsed { id, label, value })
+}
+
+/// The file-wide part of validation: the top-level keys, duplicate frame ids, the problem list.
+#[derive(Default)]
+struct FileCheck {
     problems: Vec<Problem>,
     total: usize,
     n_frames: usize,
     ids: HashSet<String>,
+    keys: Vec<String>,
 }
 
-impl<F: FnMut(Frame)> Reader<F> {
-    fn problem(
-        &mut self,
-        frame: Option<String>,
-        object: Option<String>,
-        field: String,
-        message: String,
-    ) {
+impl FileCheck {
+    fn problem(&mut self, frame: Option<String>, object: Option<String>, field: String, message: String) {
         self.total += 1;
         if self.problems.len() < MAX_PROBLEMS {
             self.problems.push(Problem { frame, object, field, message });
         }
     }
 
-    fn frame(&mut self, index: usize, json: &Json) {
-        self.n_frames += 1;
-        let label = match json.get("id").and_then(Json::as_str) {
-            Some(id) => format!("frame {id:?}"),
-            None => format!("frame {index}"),
-        };
-        let mut mismatches = Vec::new();
-        spec::check(json, &Type::Object(&FRAME), "", &mut mismatches);
-        if let Some(id) = json.get("id").and_then(Json::as_str)
-            && !self.ids.insert(id.to_owned())
-        {
-            mismatches.push(("id".to_owned(), "duplicate frame id".to_owned()));
+    /// Records a frame's problems; gives the frame back while the file has none.
+    fn accept<T>(&mut self, parsed: Parsed<T>) -> Option<T> {
+        let duplicate = parsed.id.as_ref().is_some_and(|id| !self.ids.insert(id.clone()));
+        if duplicate {
+            self.problem(Some(parsed.label.clone()), None, "id".into(), "duplicate frame id".into());
         }
-        if mismatches.is_empty() {
-            match convert_frame(json) {
-                Ok(frame) => {
-                    if self.total == 0 {
-                        (self.on_frame)(frame);
-                    }
-                    return;
+        match parsed.value {
+            Ok(value) => (self.total == 0).then_some(value),
+            Err(found) => {
+                for (object, field, message) in found {
+                    self.problem(Some(parsed.label.clone()), object, field, message);
                 }
-                Err(found) => mismatches = found,
+                None
             }
         }
-        for (path, message) in mismatches {
-            let (object, field) = locate(json, &path);
-            self.problem(Some(label.clone()), object, field, message);
+    }
+
+    fn top_level(&mut self, item: Item) {
+        let key = match &item {
+            Item::Entry { key, .. } => key.clone(),
+            Item::FramesArray => "frames".to_owned(),
+            Item::Frame(_) => return,
+        };
+        if self.keys.contains(&key) {
+            self.problem(None, None, key, "duplicate key".into());
+            return;
         }
+        self.keys.push(key.clone());
+        let Item::Entry { value, .. } = item else { return };
+        let mut found = Vec::new();
+        match (key.as_str(), json::parse(&value.bytes)) {
+            (_, Err(e)) => {
+                let (line, column) = value.position(e.offset);
+                found.push((key.clone(), format!("line {line}, column {column}: {}", e.message)));
+            }
+            ("format", Ok(v)) => spec::check(&v, &Type::Const(FORMAT), "format", &mut found),
+            ("frames", Ok(v)) => found.push(("frames".into(), format!("expected an array of frames, found {}", v.type_name()))),
+            (_, Ok(_)) => found.push((key.clone(), "unknown field, expected one of: format, frames".into())),
+        }
+        for (field, message) in found {
+            self.problem(None, None, field, message);
+        }
+    }
+
+    fn finish(mut self) -> Result<usize, FramesError> {
+        for field in ["format", "frames"] {
+            if !self.keys.iter().any(|k| k == field) {
+                self.problem(None, None, field.into(), "missing required field".into());
+            }
+        }
+        if self.total > 0 {
+            return Err(FramesError::Invalid { problems: self.problems, total: self.total });
+        }
+        Ok(self.n_frames)
     }
 }
 
@@ -107,18 +242,11 @@ impl<F: FnMut(Frame)> Reader<F> {
 /// `detection 2`) and the field inside that object.
 fn locate(frame: &Json, path: &str) -> (Option<String>, String) {
     for (list, what) in [("ground_truth", "ground truth"), ("detections", "detection")] {
-        let Some(rest) = path.strip_prefix(list).and_then(|r| r.strip_prefix('[')) else {
-            continue;
-        };
+        let Some(rest) = path.strip_prefix(list).and_then(|r| r.strip_prefix('[')) else { continue };
         let Some((index, field)) = rest.split_once(']') else { continue };
         let Ok(i) = index.parse::<usize>() else { continue };
         let field = field.strip_prefix('.').unwrap_or(field).to_owned();
-        let id = frame
-            .get(list)
-            .and_then(Json::as_array)
-            .and_then(|a| a.get(i))
-            .and_then(|o| o.get("id"))
-            .and_then(Json::as_str);
+        let id = frame.get(list).and_then(Json::as_array).and_then(|a| a.get(i)).and_then(|o| o.get("id")).and_then(Json::as_str);
         let object = match (what, id) {
             ("ground truth", Some(id)) => format!("ground truth {id:?}"),
             _ => format!("{what} {i}"),
@@ -126,85 +254,6 @@ fn locate(frame: &Json, path: &str) -> (Option<String>, String) {
         return (Some(object), field);
     }
     (None, path.to_owned())
-}
-
-/// `(found format, found frames)`.
-struct FileVisitor<'r, F> {
-    reader: &'r mut Reader<F>,
-}
-
-impl<'de, F: FnMut(Frame)> Visitor<'de> for FileVisitor<'_, F> {
-    type Value = (bool, bool);
-
-    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "an object with \"format\": {FORMAT:?} and \"frames\"")
-    }
-
-    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<(bool, bool), A::Error> {
-        let (mut format, mut frames) = (false, false);
-        while let Some(key) = map.next_key::<String>()? {
-            match key.as_str() {
-                "format" | "frames"
-                    if (key == "format" && format) || (key == "frames" && frames) =>
-                {
-                    self.reader.problem(None, None, key.clone(), "duplicate key".to_owned());
-                    map.next_value::<IgnoredAny>()?;
-                }
-                "format" => {
-                    format = true;
-                    let value: Json = map.next_value()?;
-                    let mut found = Vec::new();
-                    spec::check(&value, &Type::Const(FORMAT), "format", &mut found);
-                    for (field, message) in found {
-                        self.reader.problem(None, None, field, message);
-                    }
-                }
-                "frames" => {
-                    frames = true;
-                    map.next_value_seed(FramesSeed { reader: &mut *self.reader })?;
-                }
-                _ => {
-                    self.reader.problem(
-                        None,
-                        None,
-                        key,
-                        "unknown field, expected one of: format, frames".to_owned(),
-                    );
-                    map.next_value::<IgnoredAny>()?;
-                }
-            }
-        }
-        Ok((format, frames))
-    }
-}
-
-struct FramesSeed<'r, F> {
-    reader: &'r mut Reader<F>,
-}
-
-impl<'de, F: FnMut(Frame)> DeserializeSeed<'de> for FramesSeed<'_, F> {
-    type Value = ();
-
-    fn deserialize<D: Deserializer<'de>>(self, deserializer: D) -> Result<(), D::Error> {
-        deserializer.deserialize_seq(self)
-    }
-}
-
-impl<'de, F: FnMut(Frame)> Visitor<'de> for FramesSeed<'_, F> {
-    type Value = ();
-
-    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str("an array of frames")
-    }
-
-    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<(), A::Error> {
-        let mut index = 0;
-        while let Some(frame) = seq.next_element::<Json>()? {
-            self.reader.frame(index, &frame);
-            index += 1;
-        }
-        Ok(())
-    }
 }
 
 // The conversion below runs only on frames that passed the type check, so the `?`s on types

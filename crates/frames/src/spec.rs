@@ -198,13 +198,35 @@ pub(crate) static FILE: ObjectSpec = ObjectSpec {
 /// the value checked) and what.
 pub(crate) type Mismatch = (String, String);
 
-fn join(path: &str, field: &str) -> String {
-    if path.is_empty() { field.to_owned() } else { format!("{path}.{field}") }
+/// Where a value sits, as a chain of steps that is rendered only when there is a mismatch:
+/// checking a file must not format a path for each of its millions of numbers.
+#[derive(Clone, Copy)]
+pub(crate) enum Path<'a> {
+    Root(&'a str),
+    Field(&'a Path<'a>, &'a str),
+    Index(&'a Path<'a>, usize),
 }
 
-/// Checks `value` against `ty`, appending every mismatch found.
+impl Path<'_> {
+    fn render(&self) -> String {
+        match self {
+            Path::Root(prefix) => (*prefix).to_owned(),
+            Path::Field(parent, name) => {
+                let p = parent.render();
+                if p.is_empty() { (*name).to_owned() } else { format!("{p}.{name}") }
+            }
+            Path::Index(parent, i) => format!("{}[{i}]", parent.render()),
+        }
+    }
+}
+
+/// Checks `value` against `ty`, appending every mismatch found, with paths below `path`.
 pub(crate) fn check(value: &Json, ty: &Type, path: &str, out: &mut Vec<Mismatch>) {
-    let mut fail = |message: String| out.push((path.to_owned(), message));
+    check_at(value, ty, &Path::Root(path), out);
+}
+
+fn check_at(value: &Json, ty: &Type, path: &Path<'_>, out: &mut Vec<Mismatch>) {
+    let mut fail = |message: String| out.push((path.render(), message));
     match ty {
         Type::Number => {
             if value.as_f64().is_none() {
@@ -239,7 +261,7 @@ pub(crate) fn check(value: &Json, ty: &Type, path: &str, out: &mut Vec<Mismatch>
             None => fail(format!("expected an array, found {}", value.type_name())),
             Some(items) => {
                 for (i, v) in items.iter().enumerate() {
-                    check(v, item, &format!("{path}[{i}]"), out);
+                    check_at(v, item, &Path::Index(path, i), out);
                 }
             }
         },
@@ -254,37 +276,36 @@ fn describe(value: &Json) -> String {
     }
 }
 
-fn check_object(value: &Json, spec: &ObjectSpec, path: &str, out: &mut Vec<Mismatch>) {
+fn check_object(value: &Json, spec: &ObjectSpec, path: &Path<'_>, out: &mut Vec<Mismatch>) {
     let Json::Object(entries) = value else {
-        out.push((path.to_owned(), format!("expected an object, found {}", value.type_name())));
+        out.push((path.render(), format!("expected an object, found {}", value.type_name())));
         return;
     };
     for (i, (key, v)) in entries.iter().enumerate() {
-        let here = join(path, key);
+        let here = Path::Field(path, key);
         if entries[..i].iter().any(|(k, _)| k == key) {
-            out.push((here, "duplicate key".to_owned()));
+            out.push((here.render(), "duplicate key".to_owned()));
             continue;
         }
         match spec.fields.iter().find(|f| f.name == key) {
-            Some(field) => check(v, &field.ty, &here, out),
+            Some(field) => check_at(v, &field.ty, &here, out),
             None => {
                 let known: Vec<&str> = spec.fields.iter().map(|f| f.name).collect();
-                out.push((here, format!("unknown field, expected one of: {}", known.join(", "))));
+                out.push((here.render(), format!("unknown field, expected one of: {}", known.join(", "))));
             }
         }
     }
     let has = |name: &str| entries.iter().any(|(k, _)| k == name);
     for field in spec.fields.iter().filter(|f| f.required && !has(f.name)) {
-        out.push((join(path, field.name), "missing required field".to_owned()));
+        out.push((Path::Field(path, field.name).render(), "missing required field".to_owned()));
     }
     if !spec.at_least_one_of.is_empty() && !spec.at_least_one_of.iter().any(|n| has(n)) {
         let what = spec.at_least_one_of.join(" or ");
-        out.push((path.to_owned(), format!("needs at least one of {what}, has neither")));
+        out.push((path.render(), format!("needs at least one of {what}, has neither")));
     }
-    if !spec.exactly_one_of.is_empty() && spec.exactly_one_of.iter().filter(|n| has(n)).count() != 1
-    {
+    if !spec.exactly_one_of.is_empty() && spec.exactly_one_of.iter().filter(|n| has(n)).count() != 1 {
         let what = spec.exactly_one_of.join(" or ");
-        out.push((path.to_owned(), format!("needs exactly one of {what}")));
+        out.push((path.render(), format!("needs exactly one of {what}")));
     }
 }
 

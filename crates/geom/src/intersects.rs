@@ -46,12 +46,16 @@ pub fn ring_intersects_box(ring: &[Vec2], bx: &Box2) -> bool {
 /// Whether `p` lies in the closed region bounded by `ring`, by exact winding number.
 pub fn point_in_ring(p: Vec2, ring: &[Vec2]) -> bool {
     let n = ring.len();
+    (0..n).any(|i| point_on_segment(ring[i], ring[(i + 1) % n], p)) || point_in_ring_winding(p, ring) != 0
+}
+
+/// The winding number of `ring` about `p` (not on it), exactly: counter-clockwise turns count
+/// +1.
+pub fn point_in_ring_winding(p: Vec2, ring: &[Vec2]) -> i32 {
+    let n = ring.len();
     let mut winding = 0i32;
     for i in 0..n {
         let (a, b) = (ring[i], ring[(i + 1) % n]);
-        if point_on_segment(a, b, p) {
-            return true;
-        }
         if a.y <= p.y {
             if b.y > p.y && orient(a, b, p) == Ordering::Greater {
                 winding += 1;
@@ -60,7 +64,7 @@ pub fn point_in_ring(p: Vec2, ring: &[Vec2]) -> bool {
             winding -= 1;
         }
     }
-    winding != 0
+    winding
 }
 
 #[cfg(test)]

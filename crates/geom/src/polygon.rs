@@ -49,7 +49,9 @@ impl Polygon {
         if ring.iter().all(|&(_, p)| orient(a, far, p) == Ordering::Equal) {
             return Err(GeomError::Collinear);
         }
-        check_simple(&ring)?;
+        if !is_star_shaped_about_mean(&ring) {
+            check_simple(&ring)?;
+        }
         let mut points: Vec<Vec2> = ring.into_iter().map(|(_, p)| p).collect();
         let mut area = signed_area(&points);
         if area < 0.0 {
@@ -128,6 +130,24 @@ fn area_centroid(ring: &[Vec2], area: f64) -> Vec2 {
         cy += (a.y + b.y) * w;
     }
     Vec2::new(o.x + cx / (6.0 * area), o.y + cy / (6.0 * area))
+}
+
+/// A fast proof of simplicity for the common case of star polygons and convex shapes: every
+/// triangle (m, p_i, p_i+1) from the vertex mean m turns the same way, strictly, and the ring
+/// winds exactly once around m. Then each ray from m meets the ring once, so it cannot cross
+/// or touch itself. A `false` proves nothing; the full check follows.
+fn is_star_shaped_about_mean(ring: &[(usize, Vec2)]) -> bool {
+    let n = ring.len();
+    let sum = ring.iter().fold(Vec2::ZERO, |s, &(_, p)| s + p);
+    let m = sum * (1.0 / n as f64);
+    let turn = orient(m, ring[0].1, ring[1 % n].1);
+    if turn == Ordering::Equal {
+        return false;
+    }
+    let same_turn = (0..n).all(|i| orient(m, ring[i].1, ring[(i + 1) % n].1) == turn);
+    // With every turn the same way, the winding number about m is the number of times the
+    // ring crosses the ray from m towards +x.
+    same_turn && crate::point_in_ring_winding(m, &ring.iter().map(|&(_, p)| p).collect::<Vec<_>>()).abs() == 1
 }
 
 /// Rejects rings that cross or touch themselves.

@@ -33,8 +33,6 @@ pub struct PairAtTime {
 /// A detection with `object` set and the ground truth it names (metrics-output.md `pairs`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PairResult {
-    /// The frame's index in the evaluation (frames in the order added).
-    pub frame_seq: u64,
     /// The ground truth's index in its frame.
     pub gt_idx: usize,
     /// The detection's index in its frame.
@@ -138,7 +136,6 @@ impl Evaluation {
             .filter_map(|(det_idx, d)| {
                 let gt_idx = d.det.object?;
                 Some(PairResult {
-                    frame_seq: seq,
                     gt_idx,
                     det_idx,
                     iou: ious.get(det_idx, gt_idx),

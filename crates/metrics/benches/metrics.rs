@@ -1,0 +1,132 @@
+//! Benchmarks of issue 2's targets: SDE@t of a box pair and of a 256-vertex star polygon pair
+//! (each (object, t) view of the ego computed once and shared), polygon IoU, and a data set
+//! the size of the Waymo Open Dataset validation set evaluated at t = 0 on 2 threads.
+//!
+//! Run: `cargo bench -p egolab-metrics --bench metrics`; figures go to reports/perf.md.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use egolab_geom::{Box2, ConvexHull, Polygon, Pose2, Region, RigidMotion, StarPolygon, Vec2, iou};
+use egolab_metrics::{Config, Detection, DetectionShape, Ego, EgoAxes, Evaluation, Frame, GroundTruth, Sde, TimedPose, support_distances};
+use std::hint::black_box;
+
+/// SplitMix64: a seeded stream with no dependency.
+struct SplitMix(u64);
+
+impl SplitMix {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next()
+    }
+}
+
+fn star(rng: &mut SplitMix, center: Pose2) -> Polygon {
+    let radii = (0..256).map(|_| rng.range(0.8, 1.2)).collect();
+    StarPolygon::new(center, 2.3, radii).unwrap().to_polygon().unwrap()
+}
+
+fn sde_at(c: &mut Criterion) {
+    let mut rng = SplitMix(7);
+    let object = Pose2::new(12.0, 3.0, 0.2);
+    let gt_box = Box2::new(object.position, 4.6, 1.9, object.theta).unwrap();
+    let pred_box = Box2::new(Vec2::new(12.1, 2.9), 4.8, 2.0, 0.22).unwrap();
+    let (gt_hull, pred_hull) = (ConvexHull::new(&gt_box.corners()), ConvexHull::new(&pred_box.corners()));
+    let gt_star = ConvexHull::new(star(&mut rng, object).vertices());
+    let pred_star = ConvexHull::new(star(&mut rng, Pose2::new(12.1, 2.9, 0.22)).vertices());
+    // The object turns and moves over 5 s; the ego drives on. One view per (object, t).
+    let motion = RigidMotion::between(object, Pose2::new(30.0, 9.0, 0.6));
+    let axes = EgoAxes::seen_through(Pose2::new(25.0, 1.0, 0.1), &motion);
+    let sde = |gt: &ConvexHull, pred: &ConvexHull, axes: &EgoAxes| {
+        let (g, p) = (support_distances(gt, axes), support_distances(pred, axes));
+        Sde { lat: g.lat - p.lat, lon: g.lon - p.lon }.value()
+    };
+    let mut group = c.benchmark_group("sde_at");
+    group.bench_function("box_pair", |b| b.iter(|| sde(black_box(&gt_hull), black_box(&pred_hull), black_box(&axes))));
+    group.bench_function("star256_pair", |b| b.iter(|| sde(black_box(&gt_star), black_box(&pred_star), black_box(&axes))));
+    group.finish();
+}
+
+fn polygon_iou(c: &mut Criterion) {
+    let mut rng = SplitMix(11);
+    let a = Box2::new(Vec2::new(12.0, 3.0), 4.6, 1.9, 0.2).unwrap();
+    let b = Box2::new(Vec2::new(12.3, 2.8), 4.8, 2.0, 0.35).unwrap();
+    let sa = star(&mut rng, Pose2::new(12.0, 3.0, 0.2));
+    let sb = star(&mut rng, Pose2::new(12.3, 2.8, 0.35));
+    let mut group = c.benchmark_group("iou");
+    group.bench_function("box_box", |bench| bench.iter(|| iou(Region::Box(black_box(&a)), Region::Box(black_box(&b)))));
+    group.bench_function("star256_box", |bench| bench.iter(|| iou(Region::Polygon(black_box(&sa)), Region::Box(black_box(&b)))));
+    group.bench_function("star256_star256", |bench| {
+        bench.iter(|| iou(Region::Polygon(black_box(&sa)), Region::Polygon(black_box(&sb))))
+    });
+    group.finish();
+}
+
+/// About the Waymo Open Dataset validation set: 40,000 frames, 1.1M ground truths, 1.0M
+/// detections (boxes), t = 0 only, detections unlabelled (no known pairs).
+fn waymo_frames() -> Vec<Frame> {
+    let mut rng = SplitMix(2021);
+    (0..40_000)
+        .map(|f| {
+            let ego = Ego { length_m: 4.8, width_m: 2.1, poses: vec![TimedPose { t_s: 0.0, pose: Pose2::ORIGIN }] };
+            let gts: Vec<GroundTruth> = (0..(22 + (rng.next() * 11.0) as usize))
+                .map(|g| {
+                    let c = Vec2::new(rng.range(-60.0, 60.0), rng.range(-60.0, 60.0));
+                    let bbox = Box2::new(c, rng.range(3.5, 5.5), rng.range(1.6, 2.2), rng.range(-3.1, 3.1)).unwrap();
+                    GroundTruth { id: format!("g{g}"), class: None, bbox, boundary: None, poses: vec![] }
+                })
+                .collect();
+            let mut dets: Vec<Detection> = gts
+                .iter()
+                .filter(|_| rng.next() < 0.82)
+                .map(|g| {
+                    let b = g.bbox;
+                    let c = b.center() + Vec2::new(rng.range(-0.3, 0.3), rng.range(-0.3, 0.3));
+                    let bbox = Box2::new(c, b.length() * rng.range(0.95, 1.1), b.width() * rng.range(0.95, 1.1), b.theta() + rng.range(-0.05, 0.05)).unwrap();
+                    Detection { score: rng.next(), shape: DetectionShape::Box(bbox), object: None, class: None }
+                })
+                .collect();
+            for _ in 0..(rng.next() * 6.0) as usize {
+                let c = Vec2::new(rng.range(-60.0, 60.0), rng.range(-60.0, 60.0));
+                let bbox = Box2::new(c, 4.5, 1.9, rng.range(-3.1, 3.1)).unwrap();
+                dets.push(Detection { score: rng.next() * 0.5, shape: DetectionShape::Box(bbox), object: None, class: None });
+            }
+            Frame::new(format!("frame-{f}"), ego, gts, dets).unwrap()
+        })
+        .collect()
+}
+
+fn waymo_scale(c: &mut Criterion) {
+    let frames = waymo_frames();
+    let n_gt: usize = frames.iter().map(|f| f.ground_truth().len()).sum();
+    let n_det: usize = frames.iter().map(|f| f.detections().len()).sum();
+    eprintln!("waymo-scale set: {} frames, {n_gt} ground truths, {n_det} detections", frames.len());
+    let mut group = c.benchmark_group("waymo_scale");
+    group.sample_size(10);
+    group.bench_function("t0_ap_apd_2_threads", |b| {
+        b.iter(|| {
+            let (first, second) = frames.split_at(frames.len() / 2);
+            let half = |part: &[Frame]| {
+                let mut e = Evaluation::new(Config::default()).unwrap();
+                part.iter().for_each(|f| drop(e.add_frame(f)));
+                e
+            };
+            let (mut a, b) = std::thread::scope(|s| {
+                let t = s.spawn(|| half(second));
+                (half(first), t.join().unwrap())
+            });
+            a.merge(&b).unwrap();
+            let r = a.finish();
+            black_box((r.sde_ap, r.sde_apd, r.iou_ap, r.iou_apd))
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, sde_at, polygon_iou, waymo_scale);
+criterion_main!(benches);
