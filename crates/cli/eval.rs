@@ -44,7 +44,8 @@ fn open(path: &Path) -> anyhow::Result<Box<dyn Read + Send>> {
     if path == Path::new("-") {
         return Ok(Box::new(std::io::stdin()));
     }
-    let file = std::fs::File::open(path).with_context(|| format!("opening frames file {}", path.display()))?;
+    let file = std::fs::File::open(path)
+        .with_context(|| format!("opening frames file {}", path.display()))?;
     Ok(Box::new(file))
 }
 
@@ -55,9 +56,14 @@ fn threads() -> usize {
 }
 
 /// Streams the frames of `path` through `map` in parallel and into `consume` in file order.
-fn stream_frames<T: Send>(path: &Path, map: impl Fn(Frame) -> T + Sync, consume: impl FnMut(T)) -> anyhow::Result<usize> {
+fn stream_frames<T: Send>(
+    path: &Path,
+    map: impl Fn(Frame) -> T + Sync,
+    consume: impl FnMut(T),
+) -> anyhow::Result<usize> {
     let input = open(path)?;
-    read_frames_with(input, threads(), map, consume).with_context(|| format!("reading frames file {}", path.display()))
+    read_frames_with(input, threads(), map, consume)
+        .with_context(|| format!("reading frames file {}", path.display()))
 }
 
 pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {

@@ -40,7 +40,11 @@ fn poses(s: &mut String, x0: f64, y0: f64, theta0: f64, speed: f64, turn: f64) {
         let t = k as f64 * 0.5;
         let theta = theta0 + turn * t;
         let (x, y) = (x0 + speed * t * theta.cos(), y0 + speed * t * theta.sin());
-        let _ = write!(s, "{}{{\"t\": {t}, \"x\": {x}, \"y\": {y}, \"theta\": {theta}}}", if k > 0 { ", " } else { "" });
+        let _ = write!(
+            s,
+            "{}{{\"t\": {t}, \"x\": {x}, \"y\": {y}, \"theta\": {theta}}}",
+            if k > 0 { ", " } else { "" }
+        );
     }
     s.push(']');
 }
@@ -54,7 +58,13 @@ fn ring(s: &mut String, key: &str, pts: &[(f64, f64)]) {
 }
 
 /// Points around (x, y) at heading theta: `n` radii from `radius(i)` on evenly spread angles.
-fn around(x: f64, y: f64, theta: f64, n: usize, radius: impl Fn(usize, f64) -> f64) -> Vec<(f64, f64)> {
+fn around(
+    x: f64,
+    y: f64,
+    theta: f64,
+    n: usize,
+    radius: impl Fn(usize, f64) -> f64,
+) -> Vec<(f64, f64)> {
     (0..n)
         .map(|i| {
             let a = std::f64::consts::TAU * i as f64 / n as f64;
@@ -69,15 +79,24 @@ fn generate(path: &Path) {
     let mut s = String::with_capacity(400 << 20);
     s.push_str("{\"format\": \"egolab.frames/1\", \"frames\": [\n");
     for f in 0..FRAMES {
-        let _ = write!(s, "{}{{\"id\": \"frame-{f}\", \"ego\": {{\"length\": 4.8, \"width\": 2.0, ", if f > 0 { ",\n" } else { "" });
+        let _ = write!(
+            s,
+            "{}{{\"id\": \"frame-{f}\", \"ego\": {{\"length\": 4.8, \"width\": 2.0, ",
+            if f > 0 { ",\n" } else { "" }
+        );
         poses(&mut s, 0.0, 0.0, 0.0, 10.0, rng.range(-0.02, 0.02));
         s.push_str("}, \"ground_truth\": [");
         let mut objects = Vec::new();
         for g in 0..OBJECTS {
-            let (x, y, theta) = (rng.range(-40.0, 60.0), rng.range(-20.0, 20.0), rng.range(-0.3, 0.3));
+            let (x, y, theta) =
+                (rng.range(-40.0, 60.0), rng.range(-20.0, 20.0), rng.range(-0.3, 0.3));
             let (l, w) = (rng.range(3.8, 5.2), rng.range(1.7, 2.1));
             objects.push((x, y, theta, l, w));
-            let _ = write!(s, "{}{{\"id\": \"obj-{g}\", \"box\": {{\"x\": {x}, \"y\": {y}, \"length\": {l}, \"width\": {w}, \"theta\": {theta}}}, ", if g > 0 { ", " } else { "" });
+            let _ = write!(
+                s,
+                "{}{{\"id\": \"obj-{g}\", \"box\": {{\"x\": {x}, \"y\": {y}, \"length\": {l}, \"width\": {w}, \"theta\": {theta}}}, ",
+                if g > 0 { ", " } else { "" }
+            );
             if g % OUTLINE_EVERY == 0 {
                 // A rounded-rectangle car outline: the box's support function shrunk at the corners.
                 let pts = around(x, y, theta, 32, |_, a| {
@@ -145,7 +164,8 @@ fn eval_100k(c: &mut Criterion) {
     group.sample_size(10);
     group.bench_function("100k_pairs_21_times_summary", |b| {
         b.iter(|| {
-            let out = Command::new(env!("CARGO_BIN_EXE_egolab")).arg("eval").arg(&path).output().unwrap();
+            let out =
+                Command::new(env!("CARGO_BIN_EXE_egolab")).arg("eval").arg(&path).output().unwrap();
             assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
         })
     });

@@ -19,6 +19,8 @@ pub(crate) enum Json {
     Bool(bool),
     Number(f64),
     String(String),
+    /// An array of exactly two numbers, `[x, y]`: kept inline, since a file holds millions.
+    Point(f64, f64),
     Array(Vec<Json>),
     /// Entries in document order, duplicates included.
     Object(Vec<(Cow<'static, str>, Json)>),
@@ -32,8 +34,15 @@ impl Json {
             Json::Bool(_) => "a boolean",
             Json::Number(_) => "a number",
             Json::String(_) => "a string",
-            Json::Array(_) => "an array",
+            Json::Array(_) | Json::Point(..) => "an array",
             Json::Object(_) => "an object",
+        }
+    }
+
+    pub(crate) fn as_point(&self) -> Option<(f64, f64)> {
+        match self {
+            Json::Point(x, y) => Some((*x, *y)),
+            _ => None,
         }
     }
 
@@ -103,8 +112,26 @@ pub(crate) fn parse_string(bytes: &[u8]) -> Result<String, SyntaxError> {
 
 /// Keys of the format, kept without an allocation each.
 const KNOWN_KEYS: &[&str] = &[
-    "t", "x", "y", "theta", "id", "box", "boundary", "polygon", "points", "poses", "class", "score",
-    "object_id", "length", "width", "ego", "ground_truth", "detections", "format", "frames",
+    "t",
+    "x",
+    "y",
+    "theta",
+    "id",
+    "box",
+    "boundary",
+    "polygon",
+    "points",
+    "poses",
+    "class",
+    "score",
+    "object_id",
+    "length",
+    "width",
+    "ego",
+    "ground_truth",
+    "detections",
+    "format",
+    "frames",
 ];
 
 struct Parser<'a> {
@@ -169,7 +196,10 @@ impl<'a> Parser<'a> {
                 return Err(self.error("expected a string key"));
             }
             let key = match self.string()? {
-                Cow::Borrowed(k) => KNOWN_KEYS.iter().find(|&&known| known == k).map_or_else(|| Cow::Owned(k.to_owned()), |&known| Cow::Borrowed(known)),
+                Cow::Borrowed(k) => KNOWN_KEYS
+                    .iter()
+                    .find(|&&known| known == k)
+                    .map_or_else(|| Cow::Owned(k.to_owned()), |&known| Cow::Borrowed(known)),
                 Cow::Owned(k) => Cow::Owned(k),
             };
             self.skip_ws();
@@ -200,10 +230,26 @@ impl<'a> Parser<'a> {
             self.pos += 1;
             return Ok(Json::Array(items));
         }
+        // The common `[x, y]` without an allocation; anything else falls through with the
+        // items read so far.
+        let first = self.value(depth + 1)?;
+        self.skip_ws();
+        if let (Json::Number(x), Some(b',')) = (&first, self.peek()) {
+            let x = *x;
+            self.pos += 1;
+            self.skip_ws();
+            let second = self.value(depth + 1)?;
+            self.skip_ws();
+            if let (Json::Number(y), Some(b']')) = (&second, self.peek()) {
+                self.pos += 1;
+                return Ok(Json::Point(x, *y));
+            }
+            items.push(Json::Number(x));
+            items.push(second);
+        } else {
+            items.push(first);
+        }
         loop {
-            self.skip_ws();
-            items.push(self.value(depth + 1)?);
-            self.skip_ws();
             match self.peek() {
                 Some(b',') => self.pos += 1,
                 Some(b']') => {
@@ -212,6 +258,9 @@ impl<'a> Parser<'a> {
                 }
                 _ => return Err(self.error("expected ',' or ']'")),
             }
+            self.skip_ws();
+            items.push(self.value(depth + 1)?);
+            self.skip_ws();
         }
     }
 
@@ -252,9 +301,14 @@ impl<'a> Parser<'a> {
             }
         }
         let text = &self.text[start..self.pos];
-        let value: f64 = text.parse().map_err(|_| SyntaxError { offset: start, message: "invalid number".into() })?;
+        let value: f64 = text
+            .parse()
+            .map_err(|_| SyntaxError { offset: start, message: "invalid number".into() })?;
         if !value.is_finite() {
-            return Err(SyntaxError { offset: start, message: format!("number {text} is out of range") });
+            return Err(SyntaxError {
+                offset: start,
+                message: format!("number {text} is out of range"),
+            });
         }
         Ok(Json::Number(value))
     }
@@ -297,7 +351,10 @@ impl<'a> Parser<'a> {
     }
 
     fn hex4(&mut self) -> Result<u32, SyntaxError> {
-        let digits = self.bytes.get(self.pos..self.pos + 4).ok_or_else(|| self.error("truncated \\u escape"))?;
+        let digits = self
+            .bytes
+            .get(self.pos..self.pos + 4)
+            .ok_or_else(|| self.error("truncated \\u escape"))?;
         let text = std::str::from_utf8(digits).map_err(|_| self.error("invalid \\u escape"))?;
         let v = u32::from_str_radix(text, 16).map_err(|_| self.error("invalid \\u escape"))?;
         self.pos += 4;
@@ -344,17 +401,42 @@ mod tests {
 
     #[test]
     fn parses_values_and_keeps_duplicate_keys() {
-        let v = parse(br#" {"a": [1, -2.5e3, true, null], "a": "x\u00e9\ud83d\ude00\n"} "#).unwrap();
+        let v =
+            parse(br#" {"a": [1, -2.5e3, true, null], "a": "x\u00e9\ud83d\ude00\n"} "#).unwrap();
         let Json::Object(entries) = v else { panic!("not an object") };
         assert_eq!(entries.len(), 2);
-        assert_eq!(entries[0].1, Json::Array(vec![Json::Number(1.0), Json::Number(-2500.0), Json::Bool(true), Json::Null]));
+        assert_eq!(
+            entries[0].1,
+            Json::Array(vec![
+                Json::Number(1.0),
+                Json::Number(-2500.0),
+                Json::Bool(true),
+                Json::Null
+            ])
+        );
+        assert_eq!(
+            parse(b"[[1, 2], [3], [4, 5, 6], [7, \"x\"]]").unwrap(),
+            Json::Array(vec![
+                Json::Point(1.0, 2.0),
+                Json::Array(vec![Json::Number(3.0)]),
+                Json::Array(vec![Json::Number(4.0), Json::Number(5.0), Json::Number(6.0)]),
+                Json::Array(vec![Json::Number(7.0), Json::String("x".into())]),
+            ])
+        );
         assert_eq!(entries[1].1, Json::String("x\u{e9}\u{1f600}\n".into()));
     }
 
     #[test]
     fn numbers_are_correctly_rounded() {
         // The shortest decimal of each double parses back to it (exact rule 11).
-        for x in [0.1, 1.0 / 3.0, 5e-324, 1.7976931348623157e308, 12.050000000000001, 2.2250738585072014e-308] {
+        for x in [
+            0.1,
+            1.0 / 3.0,
+            5e-324,
+            1.7976931348623157e308,
+            12.050000000000001,
+            2.2250738585072014e-308,
+        ] {
             let text = format!("{x:?}");
             assert_eq!(parse(text.as_bytes()).unwrap(), Json::Number(x), "{text}");
         }
@@ -362,7 +444,18 @@ mod tests {
 
     #[test]
     fn rejects_what_is_not_json() {
-        for (text, offset) in [("[1, NaN]", 4), ("[Infinity]", 1), ("[-Infinity]", 2), ("[01]", 2), ("[1.]", 3), ("{\"a\" 1}", 5), ("[1,]", 3), ("1e999", 0), ("\"a", 2), ("[1] x", 4)] {
+        for (text, offset) in [
+            ("[1, NaN]", 4),
+            ("[Infinity]", 1),
+            ("[-Infinity]", 2),
+            ("[01]", 2),
+            ("[1.]", 3),
+            ("{\"a\" 1}", 5),
+            ("[1,]", 3),
+            ("1e999", 0),
+            ("\"a", 2),
+            ("[1] x", 4),
+        ] {
             let err = parse(text.as_bytes()).unwrap_err();
             assert_eq!(err.offset, offset, "{text}: {err:?}");
         }

@@ -6,7 +6,9 @@ use crate::json::{self, Json};
 use crate::spec::{self, FORMAT, FRAME, Type};
 use crate::split::{Item, Located, Splitter};
 use egolab_geom::{Box2, GeomError, PointSet, Polygon, Pose2, Vec2};
-use egolab_metrics::{Boundary, Detection, DetectionShape, Ego, Frame, GroundTruth, MetricsError, TimedPose};
+use egolab_metrics::{
+    Boundary, Detection, DetectionShape, Ego, Frame, GroundTruth, MetricsError, TimedPose,
+};
 use std::collections::{BTreeMap, HashSet};
 use std::io::Read;
 use std::sync::{Mutex, mpsc};
@@ -19,7 +21,10 @@ const QUEUE_PER_THREAD: usize = 16;
 
 /// Reads a frames file from `input`, calling `on_frame` with each valid frame in file order.
 /// See [`read_frames_with`]; this one works on the calling thread alone.
-pub fn read_frames<R: Read>(input: R, mut on_frame: impl FnMut(Frame)) -> Result<usize, FramesError> {
+pub fn read_frames<R: Read>(
+    input: R,
+    mut on_frame: impl FnMut(Frame),
+) -> Result<usize, FramesError> {
     let mut file = FileCheck::default();
     let mut splitter = Splitter::new(input);
     splitter.run(|item| {
@@ -62,7 +67,8 @@ where
     }
     let (work_tx, work_rx) = mpsc::sync_channel::<(usize, Located)>(threads * QUEUE_PER_THREAD);
     let work_rx = Mutex::new(work_rx);
-    let (done_tx, done_rx) = mpsc::sync_channel::<(usize, Result<Parsed<T>, FramesError>)>(threads * QUEUE_PER_THREAD);
+    let (done_tx, done_rx) =
+        mpsc::sync_channel::<(usize, Result<Parsed<T>, FramesError>)>(threads * QUEUE_PER_THREAD);
     std::thread::scope(|scope| {
         let splitter = scope.spawn(move || {
             let mut top = Vec::new();
@@ -114,7 +120,9 @@ where
                 }
             }
         }
-        let (run, top) = splitter.join().map_err(|_| FramesError::Io(std::io::Error::other("the frames splitter panicked")))?;
+        let (run, top) = splitter
+            .join()
+            .map_err(|_| FramesError::Io(std::io::Error::other("the frames splitter panicked")))?;
         run?;
         if let Some(e) = fatal {
             return Err(e);
@@ -174,7 +182,13 @@ struct FileCheck {
 }
 
 impl FileCheck {
-    fn problem(&mut self, frame: Option<String>, object: Option<String>, field: String, message: String) {
+    fn problem(
+        &mut self,
+        frame: Option<String>,
+        object: Option<String>,
+        field: String,
+        message: String,
+    ) {
         self.total += 1;
         if self.problems.len() < MAX_PROBLEMS {
             self.problems.push(Problem { frame, object, field, message });
@@ -185,7 +199,12 @@ impl FileCheck {
     fn accept<T>(&mut self, parsed: Parsed<T>) -> Option<T> {
         let duplicate = parsed.id.as_ref().is_some_and(|id| !self.ids.insert(id.clone()));
         if duplicate {
-            self.problem(Some(parsed.label.clone()), None, "id".into(), "duplicate frame id".into());
+            self.problem(
+                Some(parsed.label.clone()),
+                None,
+                "id".into(),
+                "duplicate frame id".into(),
+            );
         }
         match parsed.value {
             Ok(value) => (self.total == 0).then_some(value),
@@ -217,8 +236,13 @@ impl FileCheck {
                 found.push((key.clone(), format!("line {line}, column {column}: {}", e.message)));
             }
             ("format", Ok(v)) => spec::check(&v, &Type::Const(FORMAT), "format", &mut found),
-            ("frames", Ok(v)) => found.push(("frames".into(), format!("expected an array of frames, found {}", v.type_name()))),
-            (_, Ok(_)) => found.push((key.clone(), "unknown field, expected one of: format, frames".into())),
+            ("frames", Ok(v)) => found.push((
+                "frames".into(),
+                format!("expected an array of frames, found {}", v.type_name()),
+            )),
+            (_, Ok(_)) => {
+                found.push((key.clone(), "unknown field, expected one of: format, frames".into()))
+            }
         }
         for (field, message) in found {
             self.problem(None, None, field, message);
@@ -242,11 +266,18 @@ impl FileCheck {
 /// `detection 2`) and the field inside that object.
 fn locate(frame: &Json, path: &str) -> (Option<String>, String) {
     for (list, what) in [("ground_truth", "ground truth"), ("detections", "detection")] {
-        let Some(rest) = path.strip_prefix(list).and_then(|r| r.strip_prefix('[')) else { continue };
+        let Some(rest) = path.strip_prefix(list).and_then(|r| r.strip_prefix('[')) else {
+            continue;
+        };
         let Some((index, field)) = rest.split_once(']') else { continue };
         let Ok(i) = index.parse::<usize>() else { continue };
         let field = field.strip_prefix('.').unwrap_or(field).to_owned();
-        let id = frame.get(list).and_then(Json::as_array).and_then(|a| a.get(i)).and_then(|o| o.get("id")).and_then(Json::as_str);
+        let id = frame
+            .get(list)
+            .and_then(Json::as_array)
+            .and_then(|a| a.get(i))
+            .and_then(|o| o.get("id"))
+            .and_then(Json::as_str);
         let object = match (what, id) {
             ("ground truth", Some(id)) => format!("ground truth {id:?}"),
             _ => format!("{what} {i}"),
@@ -294,14 +325,7 @@ fn bbox(json: &Json, path: &str, found: &mut Found) -> Option<Box2> {
 
 fn points(json: &Json) -> Vec<Vec2> {
     json.as_array()
-        .map(|a| {
-            a.iter()
-                .filter_map(|p| match p.as_array() {
-                    Some([x, y]) => Some(Vec2::new(x.as_f64()?, y.as_f64()?)),
-                    _ => None,
-                })
-                .collect()
-        })
+        .map(|a| a.iter().filter_map(|p| p.as_point().map(|(x, y)| Vec2::new(x, y))).collect())
         .unwrap_or_default()
 }
 

@@ -253,26 +253,31 @@ fn check_at(value: &Json, ty: &Type, path: &Path<'_>, out: &mut Vec<Mismatch>) {
             Some(s) => fail(format!("unsupported format {s:?}: expected {tag:?}")),
             None => fail(format!("expected the string {tag:?}, found {}", value.type_name())),
         },
-        Type::Point => match value.as_array() {
-            Some([x, y]) if x.as_f64().is_some() && y.as_f64().is_some() => {}
-            _ => fail(format!("expected a point [x, y] of two numbers, found {}", describe(value))),
-        },
-        Type::Array(item) => match value.as_array() {
-            None => fail(format!("expected an array, found {}", value.type_name())),
-            Some(items) => {
+        Type::Point => {
+            if value.as_point().is_none() {
+                fail(format!("expected a point [x, y] of two numbers, found {}", describe(value)));
+            }
+        }
+        Type::Array(item) => match (value.as_array(), value.as_point()) {
+            (Some(items), _) => {
                 for (i, v) in items.iter().enumerate() {
                     check_at(v, item, &Path::Index(path, i), out);
                 }
             }
+            (None, Some((x, y))) => {
+                check_at(&Json::Number(x), item, &Path::Index(path, 0), out);
+                check_at(&Json::Number(y), item, &Path::Index(path, 1), out);
+            }
+            (None, None) => fail(format!("expected an array, found {}", value.type_name())),
         },
         Type::Object(spec) => check_object(value, spec, path, out),
     }
 }
 
 fn describe(value: &Json) -> String {
-    match value.as_array() {
-        Some(items) => format!("an array of {} items", items.len()),
-        None => value.type_name().to_owned(),
+    match value {
+        Json::Array(items) => format!("an array of {} items", items.len()),
+        other => other.type_name().to_owned(),
     }
 }
 
@@ -291,7 +296,10 @@ fn check_object(value: &Json, spec: &ObjectSpec, path: &Path<'_>, out: &mut Vec<
             Some(field) => check_at(v, &field.ty, &here, out),
             None => {
                 let known: Vec<&str> = spec.fields.iter().map(|f| f.name).collect();
-                out.push((here.render(), format!("unknown field, expected one of: {}", known.join(", "))));
+                out.push((
+                    here.render(),
+                    format!("unknown field, expected one of: {}", known.join(", ")),
+                ));
             }
         }
     }
@@ -303,7 +311,8 @@ fn check_object(value: &Json, spec: &ObjectSpec, path: &Path<'_>, out: &mut Vec<
         let what = spec.at_least_one_of.join(" or ");
         out.push((path.render(), format!("needs at least one of {what}, has neither")));
     }
-    if !spec.exactly_one_of.is_empty() && spec.exactly_one_of.iter().filter(|n| has(n)).count() != 1 {
+    if !spec.exactly_one_of.is_empty() && spec.exactly_one_of.iter().filter(|n| has(n)).count() != 1
+    {
         let what = spec.exactly_one_of.join(" or ");
         out.push((path.render(), format!("needs exactly one of {what}")));
     }

@@ -21,7 +21,9 @@ impl Located {
         let before = &self.bytes[..offset.min(self.bytes.len())];
         match before.iter().rposition(|&b| b == b'\n') {
             None => (self.line, self.column + before.len()),
-            Some(nl) => (self.line + before.iter().filter(|&&b| b == b'\n').count(), before.len() - nl),
+            Some(nl) => {
+                (self.line + before.iter().filter(|&&b| b == b'\n').count(), before.len() - nl)
+            }
         }
     }
 
@@ -135,7 +137,11 @@ impl<R: Read> Splitter<R> {
                 if scan.depth == 0 && !scan.in_string && i > 0 {
                     break i;
                 }
-                return Err(FramesError::Syntax { line, column, message: "unexpected end of input inside this value".into() });
+                return Err(FramesError::Syntax {
+                    line,
+                    column,
+                    message: "unexpected end of input inside this value".into(),
+                });
             }
             match scan.feed(&self.buf[self.start + i..self.end]) {
                 Some(n) => break i + n,
@@ -148,7 +154,10 @@ impl<R: Read> Splitter<R> {
     }
 
     /// Walks the file's object, handing each item to `on_item` in order.
-    pub(crate) fn run(&mut self, mut on_item: impl FnMut(Item) -> Result<(), FramesError>) -> Result<(), FramesError> {
+    pub(crate) fn run(
+        &mut self,
+        mut on_item: impl FnMut(Item) -> Result<(), FramesError>,
+    ) -> Result<(), FramesError> {
         self.expect(b'{', "expected the file's object, '{'")?;
         self.skip_ws()?;
         if self.peek()? == Some(b'}') {
@@ -187,7 +196,10 @@ impl<R: Read> Splitter<R> {
         Ok(())
     }
 
-    fn frames(&mut self, on_item: &mut impl FnMut(Item) -> Result<(), FramesError>) -> Result<(), FramesError> {
+    fn frames(
+        &mut self,
+        on_item: &mut impl FnMut(Item) -> Result<(), FramesError>,
+    ) -> Result<(), FramesError> {
         on_item(Item::FramesArray)?;
         self.consume(1);
         self.skip_ws()?;

@@ -8,8 +8,8 @@
 //! shape's vertices, which the convex hull attains; on a hull of many vertices those extremes
 //! are found in O(log n) instead of visiting every vertex.
 
-use crate::Vec2;
 use crate::predicates::orient;
+use crate::{Box2, Polygon, Vec2};
 use std::cmp::Ordering;
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
@@ -28,9 +28,27 @@ pub struct ConvexHull {
 }
 
 impl ConvexHull {
-    /// The hull of `points` (at least one).
+    /// The hull of `points` (at least one), by Andrew's monotone chain, O(n log n).
     pub fn new(points: &[Vec2]) -> ConvexHull {
-        let vertices = monotone_chain(points);
+        ConvexHull::from_vertices(monotone_chain(points))
+    }
+
+    /// The hull of a simple polygon, in O(n) (Melkman's algorithm needs no sort, which matters
+    /// for the many 256-vertex star polygons of a frames file).
+    pub fn of_polygon(polygon: &Polygon) -> ConvexHull {
+        ConvexHull::from_vertices(melkman(polygon.vertices()))
+    }
+
+    /// The hull of a box: its corners, unless it has no area.
+    pub fn of_box(bx: &Box2) -> ConvexHull {
+        if bx.area() > 0.0 {
+            ConvexHull::from_vertices(bx.corners().to_vec())
+        } else {
+            ConvexHull::new(&bx.corners())
+        }
+    }
+
+    fn from_vertices(vertices: Vec<Vec2>) -> ConvexHull {
         let n = vertices.len();
         let mut edge_angle = Vec::new();
         if n > LINEAR_SCAN_MAX {
@@ -39,9 +57,14 @@ impl ConvexHull {
             for i in 0..n {
                 let e = vertices[(i + 1) % n] - vertices[i];
                 let mut angle = e.y.atan2(e.x);
-                while angle < previous {
+                // Each turn of a convex hull is in (0, pi), so only a drop of more than pi is
+                // the wrap of atan2. A smaller drop is rounding between nearly parallel edges
+                // (exactly a left turn, but atan2 does not know): clamp it, or the search
+                // would see the rest of the hull a full turn away.
+                if angle < previous - PI {
                     angle += TAU;
                 }
+                angle = angle.max(previous);
                 edge_angle.push(angle);
                 previous = angle;
             }
@@ -91,6 +114,41 @@ impl ConvexHull {
     }
 }
 
+/// Melkman's hull of a simple polygon (A. A. Melkman, "On-line construction of the convex
+/// hull of a simple polyline", 1987), counter-clockwise, with exact orientation; drops
+/// collinear points.
+fn melkman(ring: &[Vec2]) -> Vec<Vec2> {
+    let n = ring.len();
+    // Start at a vertex whose turn is not straight (a simple polygon has one).
+    let Some(k) =
+        (0..n).find(|&k| orient(ring[k], ring[(k + 1) % n], ring[(k + 2) % n]) != Ordering::Equal)
+    else {
+        return monotone_chain(ring);
+    };
+    let at = |i: usize| ring[(k + i) % n];
+    let left = |a: Vec2, b: Vec2, c: Vec2| orient(a, b, c) == Ordering::Greater;
+    let (a, b, c) = (at(0), at(1), at(2));
+    let mut deque: std::collections::VecDeque<Vec2> =
+        if left(a, b, c) { [c, a, b, c].into() } else { [c, b, a, c].into() };
+    for i in 3..n {
+        let p = at(i);
+        let top = deque.len() - 1;
+        if left(deque[top - 1], deque[top], p) && left(deque[0], deque[1], p) {
+            continue;
+        }
+        while deque.len() >= 2 && !left(deque[deque.len() - 2], deque[deque.len() - 1], p) {
+            deque.pop_back();
+        }
+        deque.push_back(p);
+        while deque.len() >= 2 && !left(p, deque[0], deque[1]) {
+            deque.pop_front();
+        }
+        deque.push_front(p);
+    }
+    deque.pop_back();
+    deque.into()
+}
+
 /// Andrew's monotone chain with exact orientation; drops collinear points.
 fn monotone_chain(points: &[Vec2]) -> Vec<Vec2> {
     let mut sorted: Vec<Vec2> = points.to_vec();
@@ -127,6 +185,42 @@ fn half_hull(points: impl Iterator<Item = Vec2>) -> Vec<Vec2> {
 mod tests {
     use super::*;
 
+    /// A car outline from a generated frames file (see the test that uses it).
+    const RAW: [[f64; 2]; 32] = [
+        [3.5142853552338624, 1.0375284290102351],
+        [3.617873343634932, 1.503616118009383],
+        [3.4281038921155806, 1.955038774137292],
+        [2.642566609796349, 2.1296244343254567],
+        [2.2174368960857382, 2.2241095127607404],
+        [1.933374303039561, 2.2872424237733266],
+        [1.7159622068126832, 2.3355622619363188],
+        [1.5316491313907878, 2.3765258427594196],
+        [1.3613660534342895, 2.4143712566602535],
+        [1.1910829754777912, 2.452216670561088],
+        [1.0067699000558956, 2.4931802513841888],
+        [0.7893578038290184, 2.541500089547181],
+        [0.5052952107828409, 2.604633000559767],
+        [0.08016549707223009, 2.699118078995051],
+        [-0.7053717852470012, 2.873703739183215],
+        [-1.0684887477632405, 2.5451600880065235],
+        [-1.17207673616431, 2.079072399007375],
+        [-1.2756647245653796, 1.6129847100082266],
+        [-1.0858952730460292, 1.161562053880318],
+        [-0.30035799072679725, 0.9869763936921536],
+        [0.12477172298381412, 0.8924913152568698],
+        [0.40883431602999154, 0.8293584042442835],
+        [0.6262464122568685, 0.7810385660812913],
+        [0.8105594876787642, 0.7400749852581907],
+        [0.9808425656352628, 0.7022295713573564],
+        [1.1511256435917614, 0.664384157456522],
+        [1.335438719013657, 0.6234205766334214],
+        [1.5528508152405338, 0.5751007384704293],
+        [1.8369134082867111, 0.5119678274578434],
+        [2.2620431219973223, 0.4174827490225592],
+        [3.04758040431655, 0.24289708883439576],
+        [3.410697366832793, 0.5714407400110862],
+    ];
+
     fn circle(n: usize, r: f64) -> Vec<Vec2> {
         (0..n).map(|i| Vec2::from_angle(i as f64 * TAU / n as f64) * r).collect()
     }
@@ -143,6 +237,64 @@ mod tests {
         ];
         let h = ConvexHull::new(&pts);
         assert_eq!(h.vertices().len(), 4);
+    }
+
+    #[test]
+    fn melkman_agrees_with_the_monotone_chain_on_non_convex_polygons() {
+        // Star polygons with radii from a fixed irregular sequence: far from convex.
+        for seed in 0..50u32 {
+            let n = 5 + (seed as usize * 7) % 120;
+            let pts: Vec<Vec2> = (0..n)
+                .map(|i| {
+                    let r = 1.0
+                        + 0.6
+                            * (((i as u32).wrapping_mul(2654435761u32) ^ seed.wrapping_mul(40503))
+                                % 1000) as f64
+                            / 1000.0;
+                    Vec2::from_angle(i as f64 * TAU / n as f64 + seed as f64) * r
+                })
+                .collect();
+            let poly = Polygon::new(&pts).unwrap();
+            let mut fast = melkman(poly.vertices());
+            let mut slow = monotone_chain(poly.vertices());
+            let key = |v: &mut Vec<Vec2>| {
+                let first = (0..v.len())
+                    .min_by(|&a, &b| v[a].x.total_cmp(&v[b].x).then(v[a].y.total_cmp(&v[b].y)))
+                    .unwrap();
+                v.rotate_left(first);
+            };
+            key(&mut fast);
+            key(&mut slow);
+            assert_eq!(fast, slow, "seed {seed}");
+        }
+    }
+
+    #[test]
+    fn nearly_parallel_edges_do_not_break_the_search() {
+        // Regression: a 32-vertex car outline whose long sides are nearly straight. atan2 of
+        // two nearly parallel edges could come out decreasing; the angle list then jumped a
+        // full turn and the minimum lat came out 2.38 m instead of 0.243 m.
+        let raw: [[f64; 2]; 32] = RAW;
+        let pts: Vec<Vec2> = raw.iter().map(|p| Vec2::new(p[0], p[1])).collect();
+        let poly = Polygon::new(&pts).unwrap();
+        let mut hull = melkman(poly.vertices());
+        for shift in 0..hull.len() {
+            hull.rotate_left(1);
+            let h = ConvexHull::from_vertices(hull.clone());
+            assert!(h.vertices().len() > LINEAR_SCAN_MAX, "the search path is the one under test");
+            for k in 0..400 {
+                let angle = -7.0 + k as f64 * 0.0351;
+                let dir = Vec2::from_angle(angle);
+                let scan = pts.iter().map(|&p| p.dot(dir));
+                let lo = scan.clone().fold(f64::INFINITY, f64::min);
+                let hi = scan.fold(f64::NEG_INFINITY, f64::max);
+                assert_eq!(
+                    h.range_along(Vec2::ZERO, dir, angle),
+                    (lo, hi),
+                    "shift {shift}, angle {angle}"
+                );
+            }
+        }
     }
 
     #[test]

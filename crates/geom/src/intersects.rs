@@ -46,7 +46,8 @@ pub fn ring_intersects_box(ring: &[Vec2], bx: &Box2) -> bool {
 /// Whether `p` lies in the closed region bounded by `ring`, by exact winding number.
 pub fn point_in_ring(p: Vec2, ring: &[Vec2]) -> bool {
     let n = ring.len();
-    (0..n).any(|i| point_on_segment(ring[i], ring[(i + 1) % n], p)) || point_in_ring_winding(p, ring) != 0
+    (0..n).any(|i| point_on_segment(ring[i], ring[(i + 1) % n], p))
+        || point_in_ring_winding(p, ring) != 0
 }
 
 /// The winding number of `ring` about `p` (not on it), exactly: counter-clockwise turns count

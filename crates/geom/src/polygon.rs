@@ -147,7 +147,9 @@ fn is_star_shaped_about_mean(ring: &[(usize, Vec2)]) -> bool {
     let same_turn = (0..n).all(|i| orient(m, ring[i].1, ring[(i + 1) % n].1) == turn);
     // With every turn the same way, the winding number about m is the number of times the
     // ring crosses the ray from m towards +x.
-    same_turn && crate::point_in_ring_winding(m, &ring.iter().map(|&(_, p)| p).collect::<Vec<_>>()).abs() == 1
+    same_turn
+        && crate::point_in_ring_winding(m, &ring.iter().map(|&(_, p)| p).collect::<Vec<_>>()).abs()
+            == 1
 }
 
 /// Rejects rings that cross or touch themselves.

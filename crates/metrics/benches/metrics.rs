@@ -6,7 +6,10 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use egolab_geom::{Box2, ConvexHull, Polygon, Pose2, Region, RigidMotion, StarPolygon, Vec2, iou};
-use egolab_metrics::{Config, Detection, DetectionShape, Ego, EgoAxes, Evaluation, Frame, GroundTruth, Sde, TimedPose, support_distances};
+use egolab_metrics::{
+    Config, Detection, DetectionShape, Ego, EgoAxes, Evaluation, Frame, GroundTruth, Sde,
+    TimedPose, support_distances,
+};
 use std::hint::black_box;
 
 /// SplitMix64: a seeded stream with no dependency.
@@ -36,7 +39,8 @@ fn sde_at(c: &mut Criterion) {
     let object = Pose2::new(12.0, 3.0, 0.2);
     let gt_box = Box2::new(object.position, 4.6, 1.9, object.theta).unwrap();
     let pred_box = Box2::new(Vec2::new(12.1, 2.9), 4.8, 2.0, 0.22).unwrap();
-    let (gt_hull, pred_hull) = (ConvexHull::new(&gt_box.corners()), ConvexHull::new(&pred_box.corners()));
+    let (gt_hull, pred_hull) =
+        (ConvexHull::new(&gt_box.corners()), ConvexHull::new(&pred_box.corners()));
     let gt_star = ConvexHull::new(star(&mut rng, object).vertices());
     let pred_star = ConvexHull::new(star(&mut rng, Pose2::new(12.1, 2.9, 0.22)).vertices());
     // The object turns and moves over 5 s; the ego drives on. One view per (object, t).
@@ -47,8 +51,12 @@ fn sde_at(c: &mut Criterion) {
         Sde { lat: g.lat - p.lat, lon: g.lon - p.lon }.value()
     };
     let mut group = c.benchmark_group("sde_at");
-    group.bench_function("box_pair", |b| b.iter(|| sde(black_box(&gt_hull), black_box(&pred_hull), black_box(&axes))));
-    group.bench_function("star256_pair", |b| b.iter(|| sde(black_box(&gt_star), black_box(&pred_star), black_box(&axes))));
+    group.bench_function("box_pair", |b| {
+        b.iter(|| sde(black_box(&gt_hull), black_box(&pred_hull), black_box(&axes)))
+    });
+    group.bench_function("star256_pair", |b| {
+        b.iter(|| sde(black_box(&gt_star), black_box(&pred_star), black_box(&axes)))
+    });
     group.finish();
 }
 
@@ -59,8 +67,12 @@ fn polygon_iou(c: &mut Criterion) {
     let sa = star(&mut rng, Pose2::new(12.0, 3.0, 0.2));
     let sb = star(&mut rng, Pose2::new(12.3, 2.8, 0.35));
     let mut group = c.benchmark_group("iou");
-    group.bench_function("box_box", |bench| bench.iter(|| iou(Region::Box(black_box(&a)), Region::Box(black_box(&b)))));
-    group.bench_function("star256_box", |bench| bench.iter(|| iou(Region::Polygon(black_box(&sa)), Region::Box(black_box(&b)))));
+    group.bench_function("box_box", |bench| {
+        bench.iter(|| iou(Region::Box(black_box(&a)), Region::Box(black_box(&b))))
+    });
+    group.bench_function("star256_box", |bench| {
+        bench.iter(|| iou(Region::Polygon(black_box(&sa)), Region::Box(black_box(&b))))
+    });
     group.bench_function("star256_star256", |bench| {
         bench.iter(|| iou(Region::Polygon(black_box(&sa)), Region::Polygon(black_box(&sb))))
     });
@@ -73,12 +85,28 @@ fn waymo_frames() -> Vec<Frame> {
     let mut rng = SplitMix(2021);
     (0..40_000)
         .map(|f| {
-            let ego = Ego { length_m: 4.8, width_m: 2.1, poses: vec![TimedPose { t_s: 0.0, pose: Pose2::ORIGIN }] };
+            let ego = Ego {
+                length_m: 4.8,
+                width_m: 2.1,
+                poses: vec![TimedPose { t_s: 0.0, pose: Pose2::ORIGIN }],
+            };
             let gts: Vec<GroundTruth> = (0..(22 + (rng.next() * 11.0) as usize))
                 .map(|g| {
                     let c = Vec2::new(rng.range(-60.0, 60.0), rng.range(-60.0, 60.0));
-                    let bbox = Box2::new(c, rng.range(3.5, 5.5), rng.range(1.6, 2.2), rng.range(-3.1, 3.1)).unwrap();
-                    GroundTruth { id: format!("g{g}"), class: None, bbox, boundary: None, poses: vec![] }
+                    let bbox = Box2::new(
+                        c,
+                        rng.range(3.5, 5.5),
+                        rng.range(1.6, 2.2),
+                        rng.range(-3.1, 3.1),
+                    )
+                    .unwrap();
+                    GroundTruth {
+                        id: format!("g{g}"),
+                        class: None,
+                        bbox,
+                        boundary: None,
+                        poses: vec![],
+                    }
                 })
                 .collect();
             let mut dets: Vec<Detection> = gts
@@ -87,14 +115,30 @@ fn waymo_frames() -> Vec<Frame> {
                 .map(|g| {
                     let b = g.bbox;
                     let c = b.center() + Vec2::new(rng.range(-0.3, 0.3), rng.range(-0.3, 0.3));
-                    let bbox = Box2::new(c, b.length() * rng.range(0.95, 1.1), b.width() * rng.range(0.95, 1.1), b.theta() + rng.range(-0.05, 0.05)).unwrap();
-                    Detection { score: rng.next(), shape: DetectionShape::Box(bbox), object: None, class: None }
+                    let bbox = Box2::new(
+                        c,
+                        b.length() * rng.range(0.95, 1.1),
+                        b.width() * rng.range(0.95, 1.1),
+                        b.theta() + rng.range(-0.05, 0.05),
+                    )
+                    .unwrap();
+                    Detection {
+                        score: rng.next(),
+                        shape: DetectionShape::Box(bbox),
+                        object: None,
+                        class: None,
+                    }
                 })
                 .collect();
             for _ in 0..(rng.next() * 6.0) as usize {
                 let c = Vec2::new(rng.range(-60.0, 60.0), rng.range(-60.0, 60.0));
                 let bbox = Box2::new(c, 4.5, 1.9, rng.range(-3.1, 3.1)).unwrap();
-                dets.push(Detection { score: rng.next() * 0.5, shape: DetectionShape::Box(bbox), object: None, class: None });
+                dets.push(Detection {
+                    score: rng.next() * 0.5,
+                    shape: DetectionShape::Box(bbox),
+                    object: None,
+                    class: None,
+                });
             }
             Frame::new(format!("frame-{f}"), ego, gts, dets).unwrap()
         })

@@ -27,7 +27,12 @@ impl<'a> Shape<'a> {
             (None, Some(b)) => (Cow::Owned(b.corners().to_vec()), true),
             (None, None) => unreachable!("a detection has a box or a boundary by construction"),
         };
-        let hull = ConvexHull::new(&points);
+        let hull = match (boundary, bbox) {
+            (Some(Boundary::Polygon(p)), _) => ConvexHull::of_polygon(p),
+            (Some(Boundary::Points(p)), _) => ConvexHull::new(p.points()),
+            (None, Some(b)) => ConvexHull::of_box(b),
+            (None, None) => unreachable!("a detection has a box or a boundary by construction"),
+        };
         let hv = hull.vertices();
         let center = hv.iter().fold(Vec2::ZERO, |s, &p| s + p) * (1.0 / hv.len() as f64);
         let radius = hv.iter().map(|&p| (p - center).length()).fold(0.0, f64::max);

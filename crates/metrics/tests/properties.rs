@@ -3,12 +3,13 @@
 mod strategies;
 
 use egolab_geom::{Box2, Polygon, Pose2, Region, RigidMotion, StarPolygon, Vec2, iou};
+use egolab_metrics::sde_at;
 use egolab_metrics::{
     Boundary, Config, Detection, DetectionShape, Ego, Evaluation, Frame, GroundTruth, PairResult,
     TimedPose,
 };
 use proptest::prelude::*;
-use strategies::{ANGLE, oriented_box_near, pose, star_polygon_near};
+use strategies::{ANGLE, car_outline_near, oriented_box_near, pose, star_polygon_near};
 
 fn moved_box(m: &RigidMotion, b: &Box2) -> Box2 {
     Box2::new(m.apply(b.center()), b.length(), b.width(), b.theta() + m.rotation()).unwrap()
@@ -113,6 +114,22 @@ fn pairs(scene: &Scene) -> Vec<PairResult> {
 
 proptest! {
     #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
+
+    #[test]
+    fn sde_at_t_agrees_with_the_literal_definition(s in scene()) {
+        // The evaluation sees the ego through each object's motion and searches convex
+        // hulls; the definition moves every vertex and scans them all (metrics.md "SDE@t").
+        let pred: Vec<Vec2> = match &s.pred_shape {
+            Some(p) => p.vertices().to_vec(),
+            None => s.pred_box.corners().to_vec(),
+        };
+        let result = &pairs(&s)[0];
+        prop_assert_eq!(result.by_t.len(), 3);
+        for (k, at) in result.by_t.iter().enumerate() {
+            let want = sde_at(s.gt_shape.vertices(), &pred, s.object[0], s.object[k], s.ego[k]);
+            prop_assert!((at.sde.lat - want.lat).abs() < 1e-9 && (at.sde.lon - want.lon).abs() < 1e-9, "t index {k}: {at:?} vs {want:?}");
+        }
+    }
 
     #[test]
     fn iou_is_symmetric_bounded_and_one_with_itself(

@@ -34,3 +34,24 @@ pub fn star_polygon_near(center: Vec2, n: usize) -> impl Strategy<Value = (StarP
             (star, poly)
         })
 }
+
+/// A car outline near `center`: a rectangle's boundary sampled at `n` evenly spread angles and
+/// pulled in by 3%, so that its long sides are rows of nearly (not exactly) collinear points,
+/// the case that once broke the hull search.
+pub fn car_outline_near(center: Vec2, n: usize) -> impl Strategy<Value = (Pose2, Polygon)> {
+    (-30.0..=30.0f64, -30.0..=30.0f64, ANGLE, 3.5..=5.5f64, 1.6..=2.2f64).prop_map(
+        move |(dx, dy, theta, l, w)| {
+            let c = center + Vec2::new(dx, dy);
+            let pts: Vec<Vec2> = (0..n)
+                .map(|i| {
+                    let a = std::f64::consts::TAU * i as f64 / n as f64;
+                    let r = 0.97
+                        * (0.5 * l / a.cos().abs().max(1e-9))
+                            .min(0.5 * w / a.sin().abs().max(1e-9));
+                    c + Vec2::from_angle(a + theta) * r
+                })
+                .collect();
+            (Pose2 { position: c, theta }, Polygon::new(&pts).unwrap())
+        },
+    )
+}
