@@ -25,6 +25,45 @@ pub struct ConvexHull {
     /// Direction angle of edge i (from vertex i to i+1), made increasing from `edge_angle[0]`,
     /// so that it can be searched; empty when the linear scan is used.
     edge_angle: Vec<f64>,
+    /// For each of `edge_angle.len()` equal slices of the full turn from `edge_angle[0]`, the
+    /// number of edges whose angle lies before the slice: the search starts there and
+    /// usually steps once or not at all.
+    slice_start: Vec<u32>,
+    /// A box's hull answers from its centre and half extents instead of its corners.
+    box_form: Option<BoxForm>,
+}
+
+/// A box as centre, unit axes and half extents: its range along a unit direction d is
+/// `c.d +- (hl |u.d| + hw |v.d|)`, equal to the corners' range up to rounding (1e-16 of the
+/// box's size) at a third of the cost.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct BoxForm {
+    center: Vec2,
+    u: Vec2,
+    v: Vec2,
+    half_length: f64,
+    half_width: f64,
+}
+
+impl BoxForm {
+    #[inline]
+    fn range(&self, origin: Vec2, d: Vec2) -> (f64, f64) {
+        let mid = (self.center - origin).dot(d);
+        let reach = self.half_length * self.u.dot(d).abs() + self.half_width * self.v.dot(d).abs();
+        (mid - reach, mid + reach)
+    }
+
+    /// The ranges along `d` and `d.perp()`, sharing the work: since `v = u.perp()`,
+    /// `|u . d.perp()| = |v . d|` and `|v . d.perp()| = |u . d|`.
+    #[inline]
+    fn ranges(&self, origin: Vec2, d: Vec2) -> ((f64, f64), (f64, f64)) {
+        let c = self.center - origin;
+        let (ud, vd) = (self.u.dot(d).abs(), self.v.dot(d).abs());
+        let (mid, mid_perp) = (c.dot(d), c.dot(d.perp()));
+        let reach = self.half_length * ud + self.half_width * vd;
+        let reach_perp = self.half_length * vd + self.half_width * ud;
+        ((mid - reach, mid + reach), (mid_perp - reach_perp, mid_perp + reach_perp))
+    }
 }
 
 impl ConvexHull {
@@ -39,13 +78,22 @@ impl ConvexHull {
         ConvexHull::from_vertices(melkman(polygon.vertices()))
     }
 
-    /// The hull of a box: its corners, unless it has no area.
+    /// The hull of a box: its corners (fewer when it has no area).
     pub fn of_box(bx: &Box2) -> ConvexHull {
-        if bx.area() > 0.0 {
+        let mut hull = if bx.area() > 0.0 {
             ConvexHull::from_vertices(bx.corners().to_vec())
         } else {
             ConvexHull::new(&bx.corners())
-        }
+        };
+        let u = Vec2::from_angle(bx.theta());
+        hull.box_form = Some(BoxForm {
+            center: bx.center(),
+            u,
+            v: u.perp(),
+            half_length: bx.length() / 2.0,
+            half_width: bx.width() / 2.0,
+        });
+        hull
     }
 
     fn from_vertices(vertices: Vec<Vec2>) -> ConvexHull {
@@ -69,7 +117,14 @@ impl ConvexHull {
                 previous = angle;
             }
         }
-        ConvexHull { vertices, edge_angle }
+        let slices = edge_angle.len();
+        let slice_start = (0..slices)
+            .map(|j| {
+                let start = edge_angle[0] + TAU * j as f64 / slices as f64;
+                edge_angle.partition_point(|&a| a < start) as u32
+            })
+            .collect();
+        ConvexHull { vertices, edge_angle, slice_start, box_form: None }
     }
 
     /// The hull's vertices, counter-clockwise.
@@ -80,37 +135,76 @@ impl ConvexHull {
     /// `(min, max)` over the hull's vertices of `(p - origin) . dir`, where `dir` is the unit
     /// vector at angle `dir_angle`. Both are passed because the caller has the angle for free
     /// and the search needs it.
+    #[inline]
     pub fn range_along(&self, origin: Vec2, dir: Vec2, dir_angle: f64) -> (f64, f64) {
-        let value = |p: Vec2| (p - origin).dot(dir);
-        if self.edge_angle.is_empty() {
-            let mut lo = f64::INFINITY;
-            let mut hi = f64::NEG_INFINITY;
-            for &p in &self.vertices {
-                let v = value(p);
-                lo = lo.min(v);
-                hi = hi.max(v);
-            }
-            return (lo, hi);
+        if let Some(b) = &self.box_form {
+            return b.range(origin, dir);
         }
-        let hi = self.best_near(self.extreme_index(dir_angle), &value, f64::max);
-        let lo = self.best_near(self.extreme_index(dir_angle + PI), &value, f64::min);
-        (lo, hi)
+        if self.edge_angle.is_empty() {
+            return self.vertices.iter().fold(
+                (f64::INFINITY, f64::NEG_INFINITY),
+                |(lo, hi), &p| {
+                    let v = (p - origin).dot(dir);
+                    (lo.min(v), hi.max(v))
+                },
+            );
+        }
+        let value = |i: usize| (self.vertices[i] - origin).dot(dir);
+        (value(self.extreme_index(dir_angle + PI)), value(self.extreme_index(dir_angle)))
+    }
+
+    /// The ranges along `dir` (at `dir_angle`) and along `dir.perp()`, a quarter turn
+    /// counter-clockwise: both support distances of a shape, in one pass over a small hull.
+    #[inline]
+    pub fn ranges_along(
+        &self,
+        origin: Vec2,
+        dir: Vec2,
+        dir_angle: f64,
+    ) -> ((f64, f64), (f64, f64)) {
+        let perp = dir.perp();
+        if let Some(b) = &self.box_form {
+            return b.ranges(origin, dir);
+        }
+        if !self.edge_angle.is_empty() {
+            return (
+                self.range_along(origin, dir, dir_angle),
+                self.range_along(origin, perp, dir_angle + FRAC_PI_2),
+            );
+        }
+        let mut r = ((f64::INFINITY, f64::NEG_INFINITY), (f64::INFINITY, f64::NEG_INFINITY));
+        for &p in &self.vertices {
+            let d = p - origin;
+            let (a, b) = (d.dot(dir), d.dot(perp));
+            r = ((r.0.0.min(a), r.0.1.max(a)), (r.1.0.min(b), r.1.1.max(b)));
+        }
+        r
     }
 
     /// The vertex whose normal cone holds the direction at `angle`: the one between the last
     /// edge whose direction is before `angle + pi/2` and the first one after it.
+    ///
+    /// Rounding in the edge angles can only put the answer one vertex off when the edge
+    /// between the two is perpendicular to the direction to rounding, and then both project
+    /// to the same value to rounding (about 1e-16 of the shape's size): no guard is needed.
+    #[inline]
     fn extreme_index(&self, angle: f64) -> usize {
+        let n = self.edge_angle.len();
         let first = self.edge_angle[0];
-        let key = (angle + FRAC_PI_2 - first).rem_euclid(TAU) + first;
-        self.edge_angle.partition_point(|&a| a < key) % self.vertices.len()
-    }
-
-    /// The best of vertex `i` and its two neighbours: guards the search against an edge whose
-    /// computed angle is a rounding error away from the query.
-    fn best_near(&self, i: usize, value: &impl Fn(Vec2) -> f64, pick: fn(f64, f64) -> f64) -> f64 {
-        let n = self.vertices.len();
-        let at = |k: usize| value(self.vertices[k % n]);
-        pick(pick(at(i + n - 1), at(i)), at(i + 1))
+        // Reduce into [0, 2 pi) with a floor (a remainder is several times slower).
+        let turns = angle + FRAC_PI_2 - first;
+        let mut offset = turns - TAU * (turns * (1.0 / TAU)).floor();
+        if offset >= TAU {
+            offset -= TAU;
+        }
+        let offset = offset.max(0.0);
+        let key = first + offset;
+        let slice = ((offset * (n as f64 / TAU)) as usize).min(n - 1);
+        let mut idx = self.slice_start[slice] as usize;
+        while idx < n && self.edge_angle[idx] < key {
+            idx += 1;
+        }
+        if idx == n { 0 } else { idx }
     }
 }
 
@@ -292,6 +386,29 @@ mod tests {
                     h.range_along(Vec2::ZERO, dir, angle),
                     (lo, hi),
                     "shift {shift}, angle {angle}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn box_form_agrees_with_the_corners() {
+        for (i, theta) in [0.0, 0.3, -2.0, 3.1, std::f64::consts::FRAC_PI_2].into_iter().enumerate()
+        {
+            let b = Box2::new(Vec2::new(3.0, -1.0 + i as f64), 4.6, 1.9, theta).unwrap();
+            let hull = ConvexHull::of_box(&b);
+            for k in 0..100 {
+                let angle = k as f64 * 0.0731;
+                let dir = Vec2::from_angle(angle);
+                let scan = b
+                    .corners()
+                    .iter()
+                    .map(|&p| (p - Vec2::new(1.0, 2.0)).dot(dir))
+                    .collect::<Vec<_>>();
+                let (lo, hi) = hull.range_along(Vec2::new(1.0, 2.0), dir, angle);
+                assert!((lo - scan.iter().copied().fold(f64::INFINITY, f64::min)).abs() < 1e-14);
+                assert!(
+                    (hi - scan.iter().copied().fold(f64::NEG_INFINITY, f64::max)).abs() < 1e-14
                 );
             }
         }

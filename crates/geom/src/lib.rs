@@ -31,6 +31,7 @@ mod polygon;
 mod pose;
 pub mod predicates;
 mod region;
+mod star_overlap;
 mod star_polygon;
 mod vec2;
 

@@ -24,6 +24,7 @@ impl Pose2 {
     }
 
     /// The heading unit vector `u = (cos theta, sin theta)`.
+    #[inline]
     pub fn heading(self) -> Vec2 {
         Vec2::from_angle(self.theta)
     }
@@ -64,6 +65,7 @@ impl RigidMotion {
     }
 
     /// `R_t(p)`, evaluated literally as `Rot(dtheta) (p - c_0) + c_t`.
+    #[inline]
     pub fn apply(&self, p: Vec2) -> Vec2 {
         match *self {
             RigidMotion::Identity => p,
@@ -75,6 +77,7 @@ impl RigidMotion {
     }
 
     /// The rotation angle in radians (0 for the identity).
+    #[inline]
     pub fn rotation(&self) -> f64 {
         match *self {
             RigidMotion::Identity => 0.0,
@@ -83,6 +86,7 @@ impl RigidMotion {
     }
 
     /// `Rot(dtheta)^T w`: a world direction expressed in the object's frame at t = 0.
+    #[inline]
     pub fn unrotate(&self, w: Vec2) -> Vec2 {
         match *self {
             RigidMotion::Identity => w,
@@ -93,6 +97,7 @@ impl RigidMotion {
     }
 
     /// `R_t^{-1}(p)`: where a world point at time t was in the object's frame at t = 0.
+    #[inline]
     pub fn invert_point(&self, p: Vec2) -> Vec2 {
         match *self {
             RigidMotion::Identity => p,

@@ -13,6 +13,7 @@
 
 use crate::polygon::signed_area;
 use crate::predicates::orient;
+use crate::star_overlap::{is_star_about, star_intersection_area};
 use crate::{Box2, Polygon, Vec2};
 use std::cell::RefCell;
 use std::cmp::Ordering;
@@ -72,6 +73,20 @@ fn polygon_polygon(p: &Polygon, q: &Polygon) -> f64 {
     if !bounds_overlap(p.min(), p.max(), q.min(), q.max()) {
         return 0.0;
     }
+    // A small convex one (a box given as a polygon): clipping is cheapest and exact also on
+    // shared edges.
+    if q.is_convex() && q.vertices().len() <= SMALL {
+        return clip_area(p.vertices(), q.vertices());
+    }
+    if p.is_convex() && p.vertices().len() <= SMALL {
+        return clip_area(q.vertices(), p.vertices());
+    }
+    // Star polygons about a common point (StarPoly shapes and outlines near one centre).
+    for c in [q.centroid(), p.centroid()] {
+        if is_star_about(p.vertices(), c) && is_star_about(q.vertices(), c) {
+            return star_intersection_area(p.vertices(), q.vertices(), c);
+        }
+    }
     if q.is_convex() {
         return clip_area(p.vertices(), q.vertices());
     }
@@ -91,6 +106,9 @@ fn polygon_polygon(p: &Polygon, q: &Polygon) -> f64 {
         .map(|t| clip_area(clipped.vertices(), t))
         .sum()
 }
+
+/// Up to this many vertices, a convex polygon is clipped against directly.
+const SMALL: usize = 8;
 
 fn bounds_overlap(alo: Vec2, ahi: Vec2, blo: Vec2, bhi: Vec2) -> bool {
     alo.x <= bhi.x && blo.x <= ahi.x && alo.y <= bhi.y && blo.y <= ahi.y
@@ -251,8 +269,38 @@ mod tests {
         let l = poly(&[(0.0, 0.0), (2.0, 0.0), (2.0, 1.0), (1.0, 1.0), (1.0, 2.0), (0.0, 2.0)]);
         let turned =
             poly(&[(2.0, 2.0), (0.0, 2.0), (0.0, 1.0), (1.0, 1.0), (1.0, 0.0), (2.0, 0.0)]);
-        assert_eq!(intersection_area(Region::Polygon(&l), Region::Polygon(&l)), 3.0);
-        assert_eq!(intersection_area(Region::Polygon(&l), Region::Polygon(&turned)), 2.0);
+        assert!((intersection_area(Region::Polygon(&l), Region::Polygon(&l)) - 3.0).abs() < 1e-12);
+        assert!(
+            (intersection_area(Region::Polygon(&l), Region::Polygon(&turned)) - 2.0).abs() < 1e-12
+        );
+    }
+
+    #[test]
+    fn star_sweep_agrees_with_clipping() {
+        // Two noisy 256-vertex stars around nearby centres: the angular sweep and the
+        // triangle-by-triangle clipping are two exact methods; they agree to rounding.
+        let star = |cx: f64, cy: f64, phase: f64| {
+            let pts: Vec<Vec2> = (0..256)
+                .map(|i| {
+                    let a = i as f64 * std::f64::consts::TAU / 256.0;
+                    let r = 2.0 + 0.2 * (7.0 * a + phase).sin() + 0.02 * (31.0 * a).cos();
+                    Vec2::new(cx + r * a.cos(), cy + r * a.sin())
+                })
+                .collect();
+            Polygon::new(&pts).unwrap()
+        };
+        for (dx, dy, phase) in [(0.0, 0.0, 0.0), (0.3, -0.2, 1.0), (0.5, 0.2, 2.0), (0.0, 0.0, 0.5)]
+        {
+            let (p, q) = (star(0.0, 0.0, 0.0), star(dx, dy, phase));
+            let c = q.centroid();
+            assert!(is_star_about(p.vertices(), c) && is_star_about(q.vertices(), c));
+            let sweep = star_intersection_area(p.vertices(), q.vertices(), c);
+            let clipped: f64 = triangulate(&q).iter().map(|t| clip_area(p.vertices(), t)).sum();
+            assert!((sweep - clipped).abs() < 1e-12 * p.area(), "{sweep} vs {clipped}");
+        }
+        let p = star(0.0, 0.0, 0.0);
+        let whole = star_intersection_area(p.vertices(), p.vertices(), p.centroid());
+        assert!((whole - p.area()).abs() < 1e-13 * p.area());
     }
 
     #[test]

@@ -39,8 +39,7 @@ fn sde_at(c: &mut Criterion) {
     let object = Pose2::new(12.0, 3.0, 0.2);
     let gt_box = Box2::new(object.position, 4.6, 1.9, object.theta).unwrap();
     let pred_box = Box2::new(Vec2::new(12.1, 2.9), 4.8, 2.0, 0.22).unwrap();
-    let (gt_hull, pred_hull) =
-        (ConvexHull::new(&gt_box.corners()), ConvexHull::new(&pred_box.corners()));
+    let (gt_hull, pred_hull) = (ConvexHull::of_box(&gt_box), ConvexHull::of_box(&pred_box));
     let gt_star = ConvexHull::new(star(&mut rng, object).vertices());
     let pred_star = ConvexHull::new(star(&mut rng, Pose2::new(12.1, 2.9, 0.22)).vertices());
     // The object turns and moves over 5 s; the ego drives on. One view per (object, t).
@@ -109,27 +108,26 @@ fn waymo_frames() -> Vec<Frame> {
                     }
                 })
                 .collect();
-            let mut dets: Vec<Detection> = gts
-                .iter()
-                .filter(|_| rng.next() < 0.82)
-                .map(|g| {
-                    let b = g.bbox;
-                    let c = b.center() + Vec2::new(rng.range(-0.3, 0.3), rng.range(-0.3, 0.3));
-                    let bbox = Box2::new(
-                        c,
-                        b.length() * rng.range(0.95, 1.1),
-                        b.width() * rng.range(0.95, 1.1),
-                        b.theta() + rng.range(-0.05, 0.05),
-                    )
-                    .unwrap();
-                    Detection {
-                        score: rng.next(),
-                        shape: DetectionShape::Box(bbox),
-                        object: None,
-                        class: None,
-                    }
-                })
-                .collect();
+            let mut dets: Vec<Detection> = Vec::new();
+            for g in &gts {
+                if rng.next() >= 0.82 {
+                    continue;
+                }
+                let b = g.bbox;
+                let c = b.center() + Vec2::new(rng.range(-0.3, 0.3), rng.range(-0.3, 0.3));
+                let (l, w, dth) = (
+                    b.length() * rng.range(0.95, 1.1),
+                    b.width() * rng.range(0.95, 1.1),
+                    rng.range(-0.05, 0.05),
+                );
+                let bbox = Box2::new(c, l, w, b.theta() + dth).unwrap();
+                dets.push(Detection {
+                    score: rng.next(),
+                    shape: DetectionShape::Box(bbox),
+                    object: None,
+                    class: None,
+                });
+            }
             for _ in 0..(rng.next() * 6.0) as usize {
                 let c = Vec2::new(rng.range(-60.0, 60.0), rng.range(-60.0, 60.0));
                 let bbox = Box2::new(c, 4.5, 1.9, rng.range(-3.1, 3.1)).unwrap();

@@ -3,7 +3,6 @@
 //! Source: metrics.md "Frames and poses", "Support distance (SD)"; paper Sec. 3, Eq. 1.
 
 use egolab_geom::{ConvexHull, Pose2, RigidMotion, Vec2};
-use std::f64::consts::FRAC_PI_2;
 
 /// Which of the ego's two lines a support distance is measured to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -18,6 +17,7 @@ pub enum Axis {
 
 /// Support distance from the extremes `m <= M` of a coordinate over a shape: 0 when
 /// `m <= 0 <= M` (the line crosses or touches the shape), else `min(|m|, |M|)`.
+#[inline]
 pub fn support_distance_of_range(m: f64, big_m: f64) -> f64 {
     if m <= 0.0 && 0.0 <= big_m { 0.0 } else { m.abs().min(big_m.abs()) }
 }
@@ -107,9 +107,11 @@ pub struct SupportDistances {
 }
 
 /// Both support distances of the shape whose convex hull is `hull`, seen through `axes`.
+#[inline]
 pub fn support_distances(hull: &ConvexHull, axes: &EgoAxes) -> SupportDistances {
-    let (lon_lo, lon_hi) = hull.range_along(axes.origin, axes.lon, axes.lon_angle);
-    let (lat_lo, lat_hi) = hull.range_along(axes.origin, axes.lat, axes.lon_angle + FRAC_PI_2);
+    // lat is lon turned a quarter counter-clockwise (v = perp(u)), as ranges_along takes it.
+    let ((lon_lo, lon_hi), (lat_lo, lat_hi)) =
+        hull.ranges_along(axes.origin, axes.lon, axes.lon_angle);
     SupportDistances {
         lat: support_distance_of_range(lat_lo, lat_hi),
         lon: support_distance_of_range(lon_lo, lon_hi),

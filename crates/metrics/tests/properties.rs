@@ -73,19 +73,30 @@ impl Scene {
 }
 
 fn scene() -> impl Strategy<Value = Scene> {
-    (pose(), proptest::collection::vec((-20.0..=20.0f64, -20.0..=20.0f64, ANGLE), 3), any::<bool>())
-        .prop_flat_map(|(ego0, moves, star_pred)| {
+    let moves = proptest::collection::vec((-20.0..=20.0f64, -20.0..=20.0f64, ANGLE), 3);
+    (pose(), moves, any::<bool>(), any::<bool>()).prop_flat_map(
+        |(ego0, moves, star_pred, outline_gt)| {
             let c = ego0.position;
-            (star_polygon_near(c, 64), oriented_box_near(c), star_polygon_near(c, 64)).prop_map(
-                move |((gt_star, gt_shape), pred_box, (_, pred_star))| {
-                    let g = gt_star.center();
-                    let gt_box = Box2::new(
-                        g.position,
-                        3.0 * gt_star.scale_m(),
-                        3.0 * gt_star.scale_m(),
-                        g.theta,
-                    )
-                    .unwrap();
+            let shapes = (
+                star_polygon_near(c, 64),
+                car_outline_near(c, 96),
+                oriented_box_near(c),
+                star_polygon_near(c, 64),
+            );
+            shapes.prop_map(
+                move |(
+                    (gt_star, star_shape),
+                    (outline_pose, outline),
+                    pred_box,
+                    (_, pred_star),
+                )| {
+                    // The truth is a star polygon or a car outline with nearly collinear sides.
+                    let (g, gt_shape, size) = if outline_gt {
+                        (outline_pose, outline, 5.0)
+                    } else {
+                        (gt_star.center(), star_shape, 3.0 * gt_star.scale_m())
+                    };
+                    let gt_box = Box2::new(g.position, size, size, g.theta).unwrap();
                     let ego = moves
                         .iter()
                         .map(|&(dx, dy, th)| Pose2::new(c.x + dx, c.y + dy, ego0.theta + th))
@@ -99,13 +110,14 @@ fn scene() -> impl Strategy<Value = Scene> {
                         ego,
                         object,
                         gt_box,
-                        gt_shape: gt_shape.clone(),
+                        gt_shape,
                         pred_box,
-                        pred_shape: star_pred.then(|| pred_star.clone()),
+                        pred_shape: star_pred.then_some(pred_star),
                     }
                 },
             )
-        })
+        },
+    )
 }
 
 fn pairs(scene: &Scene) -> Vec<PairResult> {
