@@ -223,44 +223,66 @@ impl<R: Read> Splitter<R> {
     }
 }
 
-/// Bytes that matter when looking for the end of a value: everything else is skipped by one
-/// table lookup.
-const INTERESTING: [bool; 256] = {
+/// A byte table: which bytes stop the skipping loop.
+const fn table(bytes: &[u8]) -> [bool; 256] {
     let mut table = [false; 256];
-    let bytes = b"\"\\[]{},\t\n\r ";
     let mut i = 0;
     while i < bytes.len() {
         table[bytes[i] as usize] = true;
         i += 1;
     }
     table
-};
+}
+
+/// What ends a run of uninteresting bytes inside a string.
+const IN_STRING: [bool; 256] = table(b"\"\\");
+/// ... inside an array or object (separators and white space do not matter there).
+const NESTED: [bool; 256] = table(b"\"[]{}");
+/// ... at the top of the value (a scalar ends at a separator or white space).
+const TOP: [bool; 256] = table(b"\"[]{},\t\n\r ");
 
 /// The state of the search for a value's end, carried across buffer refills.
 #[derive(Default)]
 struct Scan {
     depth: usize,
     in_string: bool,
+    /// The last byte fed was a backslash inside a string: the next byte is escaped.
     escaped: bool,
 }
 
 impl Scan {
     /// Feeds more bytes; the length of the value within them once its end is found.
     fn feed(&mut self, bytes: &[u8]) -> Option<usize> {
-        for (i, &b) in bytes.iter().enumerate() {
-            if !INTERESTING[b as usize] {
-                self.escaped = false;
-                continue;
+        let mut i = 0;
+        if self.escaped && !bytes.is_empty() {
+            self.escaped = false;
+            i = 1;
+        }
+        while i < bytes.len() {
+            let stops = if self.in_string {
+                &IN_STRING
+            } else if self.depth > 0 {
+                &NESTED
+            } else {
+                &TOP
+            };
+            while i < bytes.len() && !stops[bytes[i] as usize] {
+                i += 1;
             }
+            let Some(&b) = bytes.get(i) else { return None };
+            i += 1;
             if self.in_string {
-                if self.escaped {
-                    self.escaped = false;
-                } else if b == b'\\' {
-                    self.escaped = true;
-                } else if b == b'"' {
+                if b == b'\\' {
+                    // Skip the escaped byte, in the next buffer if this one ends here.
+                    i += 1;
+                    if i > bytes.len() {
+                        self.escaped = true;
+                        return None;
+                    }
+                } else {
                     self.in_string = false;
                     if self.depth == 0 {
-                        return Some(i + 1);
+                        return Some(i);
                     }
                 }
                 continue;
@@ -271,13 +293,68 @@ impl Scan {
                 b']' | b'}' if self.depth > 0 => {
                     self.depth -= 1;
                     if self.depth == 0 {
-                        return Some(i + 1);
+                        return Some(i);
                     }
                 }
-                _ if self.depth == 0 => return Some(i),
+                _ if self.depth == 0 => return Some(i - 1),
                 _ => {}
             }
         }
         None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Feeds `text` in pieces of `step` bytes, as buffer refills would.
+    fn length(text: &[u8], step: usize) -> Option<usize> {
+        let mut scan = Scan::default();
+        let mut start = 0;
+        while start < text.len() {
+            let end = (start + step).min(text.len());
+            if let Some(n) = scan.feed(&text[start..end]) {
+                return Some(start + n);
+            }
+            start = end;
+        }
+        None
+    }
+
+    #[test]
+    fn finds_the_end_of_a_value_across_refills() {
+        let text = br#"{"a": "x\"]}\\", "b": [1, {"c": "]"}]}, 2"#;
+        let end = text.iter().rposition(|&b| b == b'}').unwrap() + 1;
+        for step in 1..text.len() {
+            assert_eq!(length(text, step), Some(end), "step {step}");
+        }
+        assert_eq!(length(b"12.5, 3", 2), Some(4));
+        assert_eq!(length(b"\"a\\\"b\" ,", 1), Some(6));
+    }
+
+    #[test]
+    fn reads_a_file_split_over_tiny_reads() {
+        // A reader that returns one byte at a time exercises every refill path.
+        struct Trickle<'a>(&'a [u8]);
+        impl Read for Trickle<'_> {
+            fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+                let Some((&b, rest)) = self.0.split_first() else { return Ok(0) };
+                buf[0] = b;
+                self.0 = rest;
+                Ok(1)
+            }
+        }
+        let text = br#" {"format": "egolab.frames/1", "frames": [{"id": "a\"b"}, {"id": "c"} ] } "#;
+        let mut seen = Vec::new();
+        Splitter::new(Trickle(text))
+            .run(|item| {
+                if let Item::Frame(f) = item {
+                    seen.push(String::from_utf8(f.bytes).unwrap());
+                }
+                Ok(())
+            })
+            .unwrap();
+        assert_eq!(seen, vec![r#"{"id": "a\"b"}"#.to_string(), r#"{"id": "c"}"#.to_string()]);
     }
 }

@@ -6,12 +6,13 @@
 //!
 //! Support distances depend only on the minimum and maximum of a linear function over a
 //! shape's vertices, which the convex hull attains; on a hull of many vertices those extremes
-//! are found in O(log n) instead of visiting every vertex.
+//! are found in O(1) on average (a table of edge directions) instead of visiting every vertex.
+//! Directions are compared by their "diamond angle", a monotone stand-in for the angle that
+//! needs one division instead of an `atan2`.
 
 use crate::predicates::orient;
 use crate::{Box2, Polygon, Vec2};
 use std::cmp::Ordering;
-use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 /// Below this many hull vertices a linear scan is faster than the binary search.
 const LINEAR_SCAN_MAX: usize = 12;
@@ -22,8 +23,8 @@ const LINEAR_SCAN_MAX: usize = 12;
 #[derive(Clone, Debug, PartialEq)]
 pub struct ConvexHull {
     vertices: Vec<Vec2>,
-    /// Direction angle of edge i (from vertex i to i+1), made increasing from `edge_angle[0]`,
-    /// so that it can be searched; empty when the linear scan is used.
+    /// Diamond angle of edge i (from vertex i to i+1), made increasing from `edge_angle[0]`
+    /// (one turn is 4), so that it can be searched; empty when the linear scan is used.
     edge_angle: Vec<f64>,
     /// For each of `edge_angle.len()` equal slices of the full turn from `edge_angle[0]`, the
     /// number of edges whose angle lies before the slice: the search starts there and
@@ -103,14 +104,13 @@ impl ConvexHull {
             edge_angle.reserve(n);
             let mut previous = f64::NEG_INFINITY;
             for i in 0..n {
-                let e = vertices[(i + 1) % n] - vertices[i];
-                let mut angle = e.y.atan2(e.x);
-                // Each turn of a convex hull is in (0, pi), so only a drop of more than pi is
-                // the wrap of atan2. A smaller drop is rounding between nearly parallel edges
-                // (exactly a left turn, but atan2 does not know): clamp it, or the search
-                // would see the rest of the hull a full turn away.
-                if angle < previous - PI {
-                    angle += TAU;
+                let mut angle = diamond_angle(vertices[(i + 1) % n] - vertices[i]);
+                // Each turn of a convex hull is less than half a turn (2), so only a drop of
+                // more than that is the wrap. A smaller drop is rounding between nearly
+                // parallel edges (exactly a left turn, but the division does not know): clamp
+                // it, or the search would see the rest of the hull a full turn away.
+                while angle < previous - HALF_TURN {
+                    angle += TURN;
                 }
                 angle = angle.max(previous);
                 edge_angle.push(angle);
@@ -120,7 +120,7 @@ impl ConvexHull {
         let slices = edge_angle.len();
         let slice_start = (0..slices)
             .map(|j| {
-                let start = edge_angle[0] + TAU * j as f64 / slices as f64;
+                let start = edge_angle[0] + TURN * j as f64 / slices as f64;
                 edge_angle.partition_point(|&a| a < start) as u32
             })
             .collect();
@@ -132,11 +132,9 @@ impl ConvexHull {
         &self.vertices
     }
 
-    /// `(min, max)` over the hull's vertices of `(p - origin) . dir`, where `dir` is the unit
-    /// vector at angle `dir_angle`. Both are passed because the caller has the angle for free
-    /// and the search needs it.
+    /// `(min, max)` over the hull's vertices of `(p - origin) . dir`, for a unit `dir`.
     #[inline]
-    pub fn range_along(&self, origin: Vec2, dir: Vec2, dir_angle: f64) -> (f64, f64) {
+    pub fn range_along(&self, origin: Vec2, dir: Vec2) -> (f64, f64) {
         if let Some(b) = &self.box_form {
             return b.range(origin, dir);
         }
@@ -150,27 +148,21 @@ impl ConvexHull {
             );
         }
         let value = |i: usize| (self.vertices[i] - origin).dot(dir);
-        (value(self.extreme_index(dir_angle + PI)), value(self.extreme_index(dir_angle)))
+        // The vertex extreme along d is where the edges turn past d.perp().
+        let key = dir.perp();
+        (value(self.extreme_index(-key)), value(self.extreme_index(key)))
     }
 
-    /// The ranges along `dir` (at `dir_angle`) and along `dir.perp()`, a quarter turn
-    /// counter-clockwise: both support distances of a shape, in one pass over a small hull.
+    /// The ranges along `dir` and along `dir.perp()`, a quarter turn counter-clockwise: both
+    /// support distances of a shape, in one pass over a small hull.
     #[inline]
-    pub fn ranges_along(
-        &self,
-        origin: Vec2,
-        dir: Vec2,
-        dir_angle: f64,
-    ) -> ((f64, f64), (f64, f64)) {
+    pub fn ranges_along(&self, origin: Vec2, dir: Vec2) -> ((f64, f64), (f64, f64)) {
         let perp = dir.perp();
         if let Some(b) = &self.box_form {
             return b.ranges(origin, dir);
         }
         if !self.edge_angle.is_empty() {
-            return (
-                self.range_along(origin, dir, dir_angle),
-                self.range_along(origin, perp, dir_angle + FRAC_PI_2),
-            );
+            return (self.range_along(origin, dir), self.range_along(origin, perp));
         }
         let mut r = ((f64::INFINITY, f64::NEG_INFINITY), (f64::INFINITY, f64::NEG_INFINITY));
         for &p in &self.vertices {
@@ -181,30 +173,45 @@ impl ConvexHull {
         r
     }
 
-    /// The vertex whose normal cone holds the direction at `angle`: the one between the last
-    /// edge whose direction is before `angle + pi/2` and the first one after it.
+    /// The vertex between the last edge whose direction comes before `key` and the first one
+    /// after it (the vertex extreme along `-key.perp()`).
     ///
     /// Rounding in the edge angles can only put the answer one vertex off when the edge
-    /// between the two is perpendicular to the direction to rounding, and then both project
-    /// to the same value to rounding (about 1e-16 of the shape's size): no guard is needed.
+    /// between the two is parallel to `key` to rounding, and then both project to the same
+    /// value to rounding (about 1e-16 of the shape's size): no guard is needed.
     #[inline]
-    fn extreme_index(&self, angle: f64) -> usize {
+    fn extreme_index(&self, key: Vec2) -> usize {
         let n = self.edge_angle.len();
         let first = self.edge_angle[0];
-        // Reduce into [0, 2 pi) with a floor (a remainder is several times slower).
-        let turns = angle + FRAC_PI_2 - first;
-        let mut offset = turns - TAU * (turns * (1.0 / TAU)).floor();
-        if offset >= TAU {
-            offset -= TAU;
+        // The first edge's angle is in [0, 4) (it is the unwrapped start), so one step wraps.
+        let mut offset = diamond_angle(key) - first;
+        if offset < 0.0 {
+            offset += TURN;
         }
-        let offset = offset.max(0.0);
         let key = first + offset;
-        let slice = ((offset * (n as f64 / TAU)) as usize).min(n - 1);
+        let slice = ((offset * (n as f64 / TURN)) as usize).min(n - 1);
         let mut idx = self.slice_start[slice] as usize;
         while idx < n && self.edge_angle[idx] < key {
             idx += 1;
         }
         if idx == n { 0 } else { idx }
+    }
+}
+
+/// A full turn and half a turn in diamond angle.
+const TURN: f64 = 4.0;
+const HALF_TURN: f64 = 2.0;
+
+/// The diamond angle of a non-zero vector: 0 along +x, 1 along +y, 2 along -x, 3 along -y,
+/// linear in between along the diamond |x| + |y| = 1, so strictly increasing with the angle.
+#[inline]
+fn diamond_angle(d: Vec2) -> f64 {
+    if d.y >= 0.0 {
+        if d.x >= 0.0 { d.y / (d.x + d.y) } else { 1.0 - d.x / (d.y - d.x) }
+    } else if d.x < 0.0 {
+        2.0 - d.y / (-d.x - d.y)
+    } else {
+        3.0 + d.x / (d.x - d.y)
     }
 }
 
@@ -316,7 +323,7 @@ mod tests {
     ];
 
     fn circle(n: usize, r: f64) -> Vec<Vec2> {
-        (0..n).map(|i| Vec2::from_angle(i as f64 * TAU / n as f64) * r).collect()
+        (0..n).map(|i| Vec2::from_angle(i as f64 * std::f64::consts::TAU / n as f64) * r).collect()
     }
 
     #[test]
@@ -345,7 +352,7 @@ mod tests {
                             * (((i as u32).wrapping_mul(2654435761u32) ^ seed.wrapping_mul(40503))
                                 % 1000) as f64
                             / 1000.0;
-                    Vec2::from_angle(i as f64 * TAU / n as f64 + seed as f64) * r
+                    Vec2::from_angle(i as f64 * std::f64::consts::TAU / n as f64 + seed as f64) * r
                 })
                 .collect();
             let poly = Polygon::new(&pts).unwrap();
@@ -383,7 +390,7 @@ mod tests {
                 let lo = scan.clone().fold(f64::INFINITY, f64::min);
                 let hi = scan.fold(f64::NEG_INFINITY, f64::max);
                 assert_eq!(
-                    h.range_along(Vec2::ZERO, dir, angle),
+                    h.range_along(Vec2::ZERO, dir),
                     (lo, hi),
                     "shift {shift}, angle {angle}"
                 );
@@ -405,7 +412,7 @@ mod tests {
                     .iter()
                     .map(|&p| (p - Vec2::new(1.0, 2.0)).dot(dir))
                     .collect::<Vec<_>>();
-                let (lo, hi) = hull.range_along(Vec2::new(1.0, 2.0), dir, angle);
+                let (lo, hi) = hull.range_along(Vec2::new(1.0, 2.0), dir);
                 assert!((lo - scan.iter().copied().fold(f64::INFINITY, f64::min)).abs() < 1e-14);
                 assert!(
                     (hi - scan.iter().copied().fold(f64::NEG_INFINITY, f64::max)).abs() < 1e-14
@@ -433,7 +440,7 @@ mod tests {
             let scan = pts.iter().map(|&p| (p - origin).dot(dir));
             let lo = scan.clone().fold(f64::INFINITY, f64::min);
             let hi = scan.fold(f64::NEG_INFINITY, f64::max);
-            let (glo, ghi) = h.range_along(origin, dir, angle);
+            let (glo, ghi) = h.range_along(origin, dir);
             // The search visits exactly the scan's extreme vertex, so the values are equal.
             assert_eq!((glo, ghi), (lo, hi), "angle {angle}");
         }

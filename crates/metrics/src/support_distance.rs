@@ -65,15 +65,13 @@ pub struct EgoAxes {
     pub lon: Vec2,
     /// The left vector `v`.
     pub lat: Vec2,
-    /// The angle of `lon`, radians.
-    pub lon_angle: f64,
 }
 
 impl EgoAxes {
     /// The ego's own axes, for shapes that do not move.
     pub fn at(ego: Pose2) -> EgoAxes {
         let lon = ego.heading();
-        EgoAxes { origin: ego.position, lon, lat: lon.perp(), lon_angle: ego.theta }
+        EgoAxes { origin: ego.position, lon, lat: lon.perp() }
     }
 
     /// The ego's axes for shapes moved by `motion`. The identity gives [`EgoAxes::at`] exactly.
@@ -85,7 +83,6 @@ impl EgoAxes {
                 origin: motion.invert_point(own.origin),
                 lon: motion.unrotate(own.lon),
                 lat: motion.unrotate(own.lat),
-                lon_angle: own.lon_angle - motion.rotation(),
             },
         }
     }
@@ -110,8 +107,7 @@ pub struct SupportDistances {
 #[inline]
 pub fn support_distances(hull: &ConvexHull, axes: &EgoAxes) -> SupportDistances {
     // lat is lon turned a quarter counter-clockwise (v = perp(u)), as ranges_along takes it.
-    let ((lon_lo, lon_hi), (lat_lo, lat_hi)) =
-        hull.ranges_along(axes.origin, axes.lon, axes.lon_angle);
+    let ((lon_lo, lon_hi), (lat_lo, lat_hi)) = hull.ranges_along(axes.origin, axes.lon);
     SupportDistances {
         lat: support_distance_of_range(lat_lo, lat_hi),
         lon: support_distance_of_range(lon_lo, lon_hi),
