@@ -178,13 +178,24 @@ impl Evaluation {
                 }
             }
             if k == 0 {
-                self.add_frame_at_zero(&pf, &at, &alive, &ious, timed.pose.position, seq);
+                self.add_frame_at_zero(
+                    &pf,
+                    &at,
+                    &alive,
+                    &ious,
+                    timed.pose.position,
+                    seq,
+                    &outcomes,
+                );
             }
         }
         pairs
     }
 
-    /// The t = 0 parts: IoU matching, distance buckets, classes.
+    /// The t = 0 parts: IoU matching, distance buckets, classes. `sde_outcomes` is the SDE
+    /// matching of the whole frame at t = 0, reused for a frame whose items are all in one
+    /// class.
+    #[allow(clippy::too_many_arguments)]
     fn add_frame_at_zero(
         &mut self,
         pf: &PreparedFrame<'_>,
@@ -193,9 +204,10 @@ impl Evaluation {
         ious: &IouMemo<'_>,
         ego_position: Vec2,
         seq: u64,
+        sde_outcomes: &[Outcome],
     ) {
-        let outcomes = at.greedy(&pf.by_score, alive, Criterion::Iou, ious);
-        at.record(&mut self.iou, &outcomes, alive, seq);
+        let iou_outcomes = at.greedy(&pf.by_score, alive, Criterion::Iou, ious);
+        at.record(&mut self.iou, &iou_outcomes, alive, seq);
         for (bucket, acc) in self.config.buckets.iter().zip(&mut self.buckets) {
             let gts: Vec<usize> = alive
                 .iter()
@@ -222,6 +234,13 @@ impl Evaluation {
             || pf.by_score.iter().any(|&d| det_class(d).is_some());
         names.sort_unstable();
         names.dedup();
+        if let [only] = names[..] {
+            // Every item has the same class: its matching is the whole frame's.
+            let acc = self.classes.entry(only.to_string()).or_default();
+            at.record(&mut acc.sde, sde_outcomes, alive, seq);
+            at.record(&mut acc.iou, &iou_outcomes, alive, seq);
+            return;
+        }
         for name in names {
             let of = |c: Option<&str>| c.unwrap_or(NO_CLASS) == name;
             let gts: Vec<usize> = alive.iter().copied().filter(|&g| of(gt_class(g))).collect();

@@ -8,10 +8,26 @@ use egolab_geom::{
 };
 use std::borrow::Cow;
 
+/// A shape's vertices or points: borrowed from the frame, or a box's corners held inline (a
+/// data set has millions of boxes; a heap copy each would cost more than their SDE).
+enum Points<'a> {
+    Borrowed(&'a [Vec2]),
+    Corners([Vec2; 4]),
+}
+
+impl Points<'_> {
+    fn as_slice(&self) -> &[Vec2] {
+        match self {
+            Points::Borrowed(points) => points,
+            Points::Corners(corners) => corners,
+        }
+    }
+}
+
 /// A shape as SDE and the collision test see it (metrics.md, exact rule 1: the boundary, else
 /// the box's corners).
 pub(crate) struct Shape<'a> {
-    points: Cow<'a, [Vec2]>,
+    points: Points<'a>,
     /// Polygons and boxes collide as solids; point sets point by point.
     solid: bool,
     hull: ConvexHull,
@@ -21,10 +37,10 @@ pub(crate) struct Shape<'a> {
 
 impl<'a> Shape<'a> {
     fn new(boundary: Option<&'a Boundary>, bbox: Option<&Box2>) -> Shape<'a> {
-        let (points, solid): (Cow<'a, [Vec2]>, bool) = match (boundary, bbox) {
-            (Some(Boundary::Polygon(p)), _) => (Cow::Borrowed(p.vertices()), true),
-            (Some(Boundary::Points(p)), _) => (Cow::Borrowed(p.points()), false),
-            (None, Some(b)) => (Cow::Owned(b.corners().to_vec()), true),
+        let (points, solid) = match (boundary, bbox) {
+            (Some(Boundary::Polygon(p)), _) => (Points::Borrowed(p.vertices()), true),
+            (Some(Boundary::Points(p)), _) => (Points::Borrowed(p.points()), false),
+            (None, Some(b)) => (Points::Corners(b.corners()), true),
             (None, None) => unreachable!("a detection has a box or a boundary by construction"),
         };
         let hull = match (boundary, bbox) {
@@ -54,9 +70,9 @@ impl<'a> Shape<'a> {
             return false;
         }
         let moved: Cow<'_, [Vec2]> = match motion {
-            RigidMotion::Identity => Cow::Borrowed(&self.points),
+            RigidMotion::Identity => Cow::Borrowed(self.points.as_slice()),
             RigidMotion::Move { .. } => {
-                Cow::Owned(self.points.iter().map(|&p| motion.apply(p)).collect())
+                Cow::Owned(self.points.as_slice().iter().map(|&p| motion.apply(p)).collect())
             }
         };
         if self.solid {
