@@ -19,9 +19,10 @@ pub enum Command {
     /// Evaluate an egolab.frames/1 file: SDE, SDE@t, IoU, collisions, SDE-AP/APD, IoU-AP/APD.
     ///
     /// Prints a summary table, or with --json the egolab.metrics/1 document
-    /// (shared/spec/metrics-output.md). The file is read streaming: one frame's JSON at a time
-    /// is held in memory, besides the results. Exit code 2 for a file that breaks the format,
-    /// with every problem listed by frame, object and field.
+    /// (shared/spec/metrics-output.md). The file is read streaming and frames are parsed and
+    /// evaluated on every core: memory holds a few frames per thread besides the results.
+    /// Exit code 2 for a file that breaks the format, with every problem listed by frame,
+    /// object and field.
     Eval(EvalArgs),
     /// Check an egolab.frames/1 file against the format without evaluating it.
     Validate {

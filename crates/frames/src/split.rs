@@ -269,7 +269,7 @@ impl Scan {
             while i < bytes.len() && !stops[bytes[i] as usize] {
                 i += 1;
             }
-            let Some(&b) = bytes.get(i) else { return None };
+            let &b = bytes.get(i)?;
             i += 1;
             if self.in_string {
                 if b == b'\\' {

@@ -49,7 +49,7 @@ impl StarPolygon {
     /// A star polygon with the square directions for `radii.len()` (at least 3) radii.
     pub fn new(center: Pose2, scale_m: f64, radii: Vec<f64>) -> Result<StarPolygon, GeomError> {
         let valid_radii = radii.len() >= 3 && radii.iter().all(|r| r.is_finite() && *r >= 0.0);
-        if !valid_radii || !(scale_m.is_finite() && scale_m > 0.0) {
+        if !(valid_radii && scale_m.is_finite() && scale_m > 0.0) {
             return Err(GeomError::InvalidStarPolygon);
         }
         Ok(StarPolygon { center, scale_m, directions: square_directions(radii.len()), radii })

@@ -148,7 +148,7 @@ impl Frame {
             Some(_) => {}
         }
         for (index, w) in ego.poses.windows(2).enumerate() {
-            if !(w[0].t_s < w[1].t_s) {
+            if w[0].t_s.partial_cmp(&w[1].t_s) != Some(std::cmp::Ordering::Less) {
                 problems.push(MetricsError::TimesNotIncreasing { index: index + 1, t_s: w[1].t_s });
             }
         }
