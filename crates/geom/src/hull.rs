@@ -47,13 +47,6 @@ struct BoxForm {
 }
 
 impl BoxForm {
-    #[inline]
-    fn range(&self, origin: Vec2, d: Vec2) -> (f64, f64) {
-        let mid = (self.center - origin).dot(d);
-        let reach = self.half_length * self.u.dot(d).abs() + self.half_width * self.v.dot(d).abs();
-        (mid - reach, mid + reach)
-    }
-
     /// The ranges along `d` and `d.perp()`, sharing the work: since `v = u.perp()`,
     /// `|u . d.perp()| = |v . d|` and `|v . d.perp()| = |u . d|`.
     #[inline]
@@ -135,9 +128,6 @@ impl ConvexHull {
     /// `(min, max)` over the hull's vertices of `(p - origin) . dir`, for a unit `dir`.
     #[inline]
     pub fn range_along(&self, origin: Vec2, dir: Vec2) -> (f64, f64) {
-        if let Some(b) = &self.box_form {
-            return b.range(origin, dir);
-        }
         if self.edge_angle.is_empty() {
             return self.vertices.iter().fold(
                 (f64::INFINITY, f64::NEG_INFINITY),
@@ -154,13 +144,21 @@ impl ConvexHull {
     }
 
     /// The ranges along `dir` and along `dir.perp()`, a quarter turn counter-clockwise: both
-    /// support distances of a shape, in one pass over a small hull.
+    /// support distances of a shape. A box answers in closed form, equal to its corners'
+    /// values up to rounding; [`ConvexHull::vertex_ranges_along`] gives the corners' own.
     #[inline]
     pub fn ranges_along(&self, origin: Vec2, dir: Vec2) -> ((f64, f64), (f64, f64)) {
-        let perp = dir.perp();
-        if let Some(b) = &self.box_form {
-            return b.ranges(origin, dir);
+        match &self.box_form {
+            Some(b) => b.ranges(origin, dir),
+            None => self.vertex_ranges_along(origin, dir),
         }
+    }
+
+    /// As [`ConvexHull::ranges_along`], but every value is `(p - origin) . dir` of a vertex,
+    /// evaluated as written: bit for bit what the definition computes on the same vertices.
+    #[inline]
+    pub fn vertex_ranges_along(&self, origin: Vec2, dir: Vec2) -> ((f64, f64), (f64, f64)) {
+        let perp = dir.perp();
         if !self.edge_angle.is_empty() {
             return (self.range_along(origin, dir), self.range_along(origin, perp));
         }

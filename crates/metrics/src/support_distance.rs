@@ -65,13 +65,16 @@ pub struct EgoAxes {
     pub lon: Vec2,
     /// The left vector `v`.
     pub lat: Vec2,
+    /// Whether this sees moved shapes (t > 0); at t = 0 support distances are computed from
+    /// the vertices exactly as the definition writes them.
+    pub moved: bool,
 }
 
 impl EgoAxes {
     /// The ego's own axes, for shapes that do not move.
     pub fn at(ego: Pose2) -> EgoAxes {
         let lon = ego.heading();
-        EgoAxes { origin: ego.position, lon, lat: lon.perp() }
+        EgoAxes { origin: ego.position, lon, lat: lon.perp(), moved: false }
     }
 
     /// The ego's axes for shapes moved by `motion`. The identity gives [`EgoAxes::at`] exactly.
@@ -83,6 +86,7 @@ impl EgoAxes {
                 origin: motion.invert_point(own.origin),
                 lon: motion.unrotate(own.lon),
                 lat: motion.unrotate(own.lat),
+                moved: true,
             },
         }
     }
@@ -107,7 +111,11 @@ pub struct SupportDistances {
 #[inline]
 pub fn support_distances(hull: &ConvexHull, axes: &EgoAxes) -> SupportDistances {
     // lat is lon turned a quarter counter-clockwise (v = perp(u)), as ranges_along takes it.
-    let ((lon_lo, lon_hi), (lat_lo, lat_hi)) = hull.ranges_along(axes.origin, axes.lon);
+    let ((lon_lo, lon_hi), (lat_lo, lat_hi)) = if axes.moved {
+        hull.ranges_along(axes.origin, axes.lon)
+    } else {
+        hull.vertex_ranges_along(axes.origin, axes.lon)
+    };
     SupportDistances {
         lat: support_distance_of_range(lat_lo, lat_hi),
         lon: support_distance_of_range(lon_lo, lon_hi),
