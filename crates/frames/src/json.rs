@@ -134,6 +134,53 @@ const KNOWN_KEYS: &[&str] = &[
     "frames",
 ];
 
+/// Reads the JSON number starting at byte `start` of `text`: its value (correctly rounded) and
+/// the offset just after it.
+pub(crate) fn scan_number(text: &str, start: usize) -> Result<(f64, usize), SyntaxError> {
+    let bytes = text.as_bytes();
+    let error = |offset: usize, message: &str| SyntaxError { offset, message: message.to_owned() };
+    let digits = |mut pos: usize| {
+        while let Some(b'0'..=b'9') = bytes.get(pos) {
+            pos += 1;
+        }
+        pos
+    };
+    let mut pos = start;
+    if bytes.get(pos) == Some(&b'-') {
+        pos += 1;
+    }
+    match bytes.get(pos) {
+        Some(b'0') => pos += 1,
+        Some(b'1'..=b'9') => pos = digits(pos),
+        Some(b'I') => return Err(error(pos, "NaN and Infinity are not JSON numbers")),
+        _ => return Err(error(pos, "expected a digit")),
+    }
+    if bytes.get(pos) == Some(&b'.') {
+        let end = digits(pos + 1);
+        if end == pos + 1 {
+            return Err(error(end, "expected a digit after the decimal point"));
+        }
+        pos = end;
+    }
+    if let Some(b'e' | b'E') = bytes.get(pos) {
+        pos += 1;
+        if let Some(b'+' | b'-') = bytes.get(pos) {
+            pos += 1;
+        }
+        let end = digits(pos);
+        if end == pos {
+            return Err(error(end, "expected a digit in the exponent"));
+        }
+        pos = end;
+    }
+    let number = &text[start..pos];
+    let value: f64 = number.parse().map_err(|_| error(start, "invalid number"))?;
+    if !value.is_finite() {
+        return Err(error(start, &format!("number {number} is out of range")));
+    }
+    Ok((value, pos))
+}
+
 struct Parser<'a> {
     text: &'a str,
     bytes: &'a [u8],
@@ -264,52 +311,9 @@ impl<'a> Parser<'a> {
         }
     }
 
-    fn digits(&mut self) -> usize {
-        let start = self.pos;
-        while let Some(b'0'..=b'9') = self.peek() {
-            self.pos += 1;
-        }
-        self.pos - start
-    }
-
     fn number(&mut self) -> Result<Json, SyntaxError> {
-        let start = self.pos;
-        if self.peek() == Some(b'-') {
-            self.pos += 1;
-        }
-        match self.peek() {
-            Some(b'0') => self.pos += 1,
-            Some(b'1'..=b'9') => {
-                self.digits();
-            }
-            Some(b'I') => return Err(self.error("NaN and Infinity are not JSON numbers")),
-            _ => return Err(self.error("expected a digit")),
-        }
-        if self.peek() == Some(b'.') {
-            self.pos += 1;
-            if self.digits() == 0 {
-                return Err(self.error("expected a digit after the decimal point"));
-            }
-        }
-        if let Some(b'e' | b'E') = self.peek() {
-            self.pos += 1;
-            if let Some(b'+' | b'-') = self.peek() {
-                self.pos += 1;
-            }
-            if self.digits() == 0 {
-                return Err(self.error("expected a digit in the exponent"));
-            }
-        }
-        let text = &self.text[start..self.pos];
-        let value: f64 = text
-            .parse()
-            .map_err(|_| SyntaxError { offset: start, message: "invalid number".into() })?;
-        if !value.is_finite() {
-            return Err(SyntaxError {
-                offset: start,
-                message: format!("number {text} is out of range"),
-            });
-        }
+        let (value, end) = scan_number(self.text, self.pos)?;
+        self.pos = end;
         Ok(Json::Number(value))
     }
 

@@ -24,6 +24,7 @@
 #![warn(missing_docs)]
 
 mod error;
+mod fast;
 mod json;
 mod read;
 mod spec;

@@ -2,6 +2,7 @@
 //! time, so a file of any size costs one frame's JSON tree plus what the caller keeps.
 
 use crate::error::{FramesError, Problem};
+use crate::fast;
 use crate::json::{self, Json};
 use crate::spec::{self, FORMAT, FRAME, Type};
 use crate::split::{Item, Located, Splitter};
@@ -150,6 +151,16 @@ impl<T> Parsed<T> {
 
 /// Parses and checks one frame on its own (anything file-wide is [`FileCheck`]'s).
 fn parse_frame(index: usize, raw: &Located) -> Result<Parsed<Frame>, FramesError> {
+    if let Some(frame) = fast::parse_frame(&raw.bytes) {
+        let id = frame.id().to_owned();
+        return Ok(Parsed { label: format!("frame {id:?}"), id: Some(id), value: Ok(frame) });
+    }
+    parse_frame_in_full(index, raw)
+}
+
+/// The general path: parse into a tree, check it against the declaration, convert it, and
+/// locate every problem.
+fn parse_frame_in_full(index: usize, raw: &Located) -> Result<Parsed<Frame>, FramesError> {
     let json = json::parse(&raw.bytes).map_err(|e| raw.syntax(e))?;
     let id = json.get("id").and_then(Json::as_str).map(str::to_owned);
     let label = match &id {
@@ -451,4 +462,67 @@ fn locate_metrics_error(error: &MetricsError) -> (String, String) {
         _ => message,
     };
     (field, message)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Both paths on one frame's text.
+    fn both(text: &str) -> (Option<Frame>, Result<Frame, Vec<(Option<String>, String, String)>>) {
+        let raw = Located { bytes: text.as_bytes().to_vec(), line: 1, column: 1 };
+        (fast::parse_frame(text.as_bytes()), parse_frame_in_full(0, &raw).unwrap().value)
+    }
+
+    #[test]
+    fn the_fast_path_builds_what_the_general_path_builds() {
+        let example = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../examples/frames.json"
+        ))
+        .unwrap();
+        let mut n = 0;
+        Splitter::new(example.as_bytes())
+            .run(|item| {
+                if let Item::Frame(raw) = item {
+                    let text = String::from_utf8(raw.bytes).unwrap();
+                    let (fast, full) = both(&text);
+                    assert_eq!(fast.as_ref(), Some(full.as_ref().unwrap()));
+                    n += 1;
+                }
+                Ok(())
+            })
+            .unwrap();
+        assert_eq!(n, 1);
+        // Spacing, key order, integers, -0, exponents, optional fields left out.
+        let text = r#" { "ego" : {"poses":[{"theta":-0,"t":0,"y":1e-3,"x":2E2}],"width":0,"length":4.5},
+            "id":"f", "detections":[{"box":{"theta":0,"width":1,"length":2,"y":0,"x":1},"score":1}] } "#;
+        let (fast, full) = both(text);
+        assert_eq!(fast.as_ref(), Some(full.as_ref().unwrap()));
+    }
+
+    #[test]
+    fn the_fast_path_leaves_anything_unusual_to_the_general_path() {
+        let ego =
+            r#""ego": {"length": 1, "width": 1, "poses": [{"t": 0, "x": 0, "y": 0, "theta": 0}]}"#;
+        for text in [
+            format!(r#"{{"id": "f", {ego}, "extra": 1}}"#),
+            format!(r#"{{"id": "f", "id": "g", {ego}}}"#),
+            format!(r#"{{"id": "f\u0041", {ego}}}"#),
+            format!(r#"{{"id": 3, {ego}}}"#),
+            format!(r#"{{{ego}}}"#),
+            format!(
+                r#"{{"id": "f", {ego}, "detections": [{{"score": 1.5, "box": {{"x": 0, "y": 0, "length": 1, "width": 1, "theta": 0}}}}]}}"#
+            ),
+            format!(r#"{{"id": "f", {ego}, "detections": [{{"score": 0.5}}]}}"#),
+            format!(
+                r#"{{"id": "f", {ego}, "ground_truth": [{{"id": "g", "box": {{"x": 0, "y": 0, "length": -1, "width": 1, "theta": 0}}}}]}}"#
+            ),
+            format!(
+                r#"{{"id": "f", {ego}, "ground_truth": [{{"id": "g", "box": {{"x": 0, "y": 0, "length": 1, "width": 1, "theta": 0}}, "boundary": {{"polygon": [[0, 0], [1, 1], [1, 0], [0, 1]]}}}}]}}"#
+            ),
+        ] {
+            assert!(fast::parse_frame(text.as_bytes()).is_none(), "{text}");
+        }
+    }
 }

@@ -1,0 +1,348 @@
+//! The fast path for the common case: a valid frame parsed straight into typed values, with
+//! no JSON tree, no separate check and no conversion pass (together they were two thirds of
+//! the time of `egolab eval` on large files).
+//!
+//! On anything out of the ordinary (an unknown or repeated key, a wrong type, an escape in a
+//! string, a value out of range, a rule of `Frame::new` broken) it gives up, and the general
+//! path (tree, check against the declaration in `spec.rs`, conversion) parses the frame again
+//! and reports its problems. So this path decides nothing about validity: it accepts a subset
+//! of the valid frames and builds them exactly as the general path does (tested).
+
+use crate::json::scan_number;
+use egolab_geom::{Box2, PointSet, Polygon, Pose2, Vec2};
+use egolab_metrics::{Boundary, Detection, DetectionShape, Ego, Frame, GroundTruth, TimedPose};
+
+/// Parses one frame's bytes, or `None` when the general path must look at them.
+pub(crate) fn parse_frame(bytes: &[u8]) -> Option<Frame> {
+    let text = std::str::from_utf8(bytes).ok()?;
+    let mut c = Cursor { text, bytes, pos: 0 };
+    let frame = frame(&mut c)?;
+    c.ws();
+    (c.pos == bytes.len()).then_some(frame)
+}
+
+struct Cursor<'a> {
+    text: &'a str,
+    bytes: &'a [u8],
+    pos: usize,
+}
+
+impl<'a> Cursor<'a> {
+    fn ws(&mut self) {
+        while let Some(b' ' | b'\t' | b'\n' | b'\r') = self.bytes.get(self.pos) {
+            self.pos += 1;
+        }
+    }
+
+    fn eat(&mut self, byte: u8) -> Option<()> {
+        self.ws();
+        (self.bytes.get(self.pos) == Some(&byte)).then(|| self.pos += 1)
+    }
+
+    /// A string without escapes or control characters (anything else: the general path).
+    fn plain_str(&mut self) -> Option<&'a str> {
+        self.eat(b'"')?;
+        let start = self.pos;
+        loop {
+            match *self.bytes.get(self.pos)? {
+                b'"' => break,
+                b'\\' => return None,
+                b if b < 0x20 => return None,
+                _ => self.pos += 1,
+            }
+        }
+        self.pos += 1;
+        Some(&self.text[start..self.pos - 1])
+    }
+
+    fn number(&mut self) -> Option<f64> {
+        self.ws();
+        let (value, end) = scan_number(self.text, self.pos).ok()?;
+        self.pos = end;
+        Some(value)
+    }
+
+    fn non_negative(&mut self) -> Option<f64> {
+        self.number().filter(|x| !(*x < 0.0))
+    }
+
+    /// Calls `field` with each key of an object; `field` reads the value.
+    fn object(&mut self, mut field: impl FnMut(&mut Self, &'a str) -> Option<()>) -> Option<()> {
+        self.eat(b'{')?;
+        self.ws();
+        if self.bytes.get(self.pos) == Some(&b'}') {
+            self.pos += 1;
+            return Some(());
+        }
+        loop {
+            let key = self.plain_str()?;
+            self.eat(b':')?;
+            field(self, key)?;
+            self.ws();
+            match self.bytes.get(self.pos)? {
+                b',' => self.pos += 1,
+                b'}' => {
+                    self.pos += 1;
+                    return Some(());
+                }
+                _ => return None,
+            }
+        }
+    }
+
+    /// Calls `item` for each element of an array.
+    fn array(&mut self, mut item: impl FnMut(&mut Self) -> Option<()>) -> Option<()> {
+        self.eat(b'[')?;
+        self.ws();
+        if self.bytes.get(self.pos) == Some(&b']') {
+            self.pos += 1;
+            return Some(());
+        }
+        loop {
+            item(self)?;
+            self.ws();
+            match self.bytes.get(self.pos)? {
+                b',' => self.pos += 1,
+                b']' => {
+                    self.pos += 1;
+                    return Some(());
+                }
+                _ => return None,
+            }
+        }
+    }
+
+    fn point(&mut self) -> Option<Vec2> {
+        self.eat(b'[')?;
+        let x = self.number()?;
+        self.eat(b',')?;
+        let y = self.number()?;
+        self.eat(b']')?;
+        Some(Vec2::new(x, y))
+    }
+
+    fn points(&mut self) -> Option<Vec<Vec2>> {
+        let mut points = Vec::new();
+        self.array(|c| {
+            points.push(c.point()?);
+            Some(())
+        })?;
+        Some(points)
+    }
+}
+
+/// The keys an object has had so far: a repeat sends the frame to the general path.
+#[derive(Default)]
+struct Seen(u32);
+
+impl Seen {
+    fn first(&mut self, bit: u32) -> Option<()> {
+        (self.0 & bit == 0).then(|| self.0 |= bit)
+    }
+
+    fn has(&self, bits: u32) -> bool {
+        self.0 & bits == bits
+    }
+}
+
+fn pose(c: &mut Cursor<'_>) -> Option<TimedPose> {
+    let (mut seen, mut v) = (Seen::default(), [0.0; 4]);
+    c.object(|c, key| {
+        let (bit, value) = match key {
+            "t" => (0, c.non_negative()?),
+            "x" => (1, c.number()?),
+            "y" => (2, c.number()?),
+            "theta" => (3, c.number()?),
+            _ => return None,
+        };
+        seen.first(1 << bit)?;
+        v[bit] = value;
+        Some(())
+    })?;
+    seen.has(0b1111).then(|| TimedPose { t_s: v[0], pose: Pose2::new(v[1], v[2], v[3]) })
+}
+
+fn poses(c: &mut Cursor<'_>) -> Option<Vec<TimedPose>> {
+    let mut poses = Vec::new();
+    c.array(|c| {
+        poses.push(pose(c)?);
+        Some(())
+    })?;
+    Some(poses)
+}
+
+fn bbox(c: &mut Cursor<'_>) -> Option<Box2> {
+    let (mut seen, mut v) = (Seen::default(), [0.0; 5]);
+    c.object(|c, key| {
+        let (bit, value) = match key {
+            "x" => (0, c.number()?),
+            "y" => (1, c.number()?),
+            "length" => (2, c.non_negative()?),
+            "width" => (3, c.non_negative()?),
+            "theta" => (4, c.number()?),
+            _ => return None,
+        };
+        seen.first(1 << bit)?;
+        v[bit] = value;
+        Some(())
+    })?;
+    if !seen.has(0b11111) {
+        return None;
+    }
+    Box2::new(Vec2::new(v[0], v[1]), v[2], v[3], v[4]).ok()
+}
+
+fn boundary(c: &mut Cursor<'_>) -> Option<Boundary> {
+    let mut found: Option<Boundary> = None;
+    c.object(|c, key| {
+        if found.is_some() {
+            return None;
+        }
+        let points = c.points()?;
+        found = Some(match key {
+            "polygon" => Boundary::Polygon(Polygon::new(&points).ok()?),
+            "points" => Boundary::Points(PointSet::new(points).ok()?),
+            _ => return None,
+        });
+        Some(())
+    })?;
+    found
+}
+
+fn ground_truth(c: &mut Cursor<'_>) -> Option<GroundTruth> {
+    let mut seen = Seen::default();
+    let (mut id, mut class, mut b, mut shape, mut gt_poses) = (None, None, None, None, Vec::new());
+    c.object(|c, key| {
+        match key {
+            "id" => {
+                seen.first(1)?;
+                id = Some(c.plain_str()?.to_owned());
+            }
+            "box" => {
+                seen.first(2)?;
+                b = Some(bbox(c)?);
+            }
+            "boundary" => {
+                seen.first(4)?;
+                shape = Some(boundary(c)?);
+            }
+            "poses" => {
+                seen.first(8)?;
+                gt_poses = poses(c)?;
+            }
+            "class" => {
+                seen.first(16)?;
+                class = Some(c.plain_str()?.to_owned());
+            }
+            _ => return None,
+        }
+        Some(())
+    })?;
+    Some(GroundTruth { id: id?, class, bbox: b?, boundary: shape, poses: gt_poses })
+}
+
+/// A detection and the id of the ground truth it names, if any.
+fn detection<'a>(c: &mut Cursor<'a>) -> Option<(Detection, Option<&'a str>)> {
+    let mut seen = Seen::default();
+    let (mut score, mut b, mut shape, mut object_id, mut class) = (None, None, None, None, None);
+    c.object(|c, key| {
+        match key {
+            "score" => {
+                seen.first(1)?;
+                score = Some(c.number().filter(|s| (0.0..=1.0).contains(s))?);
+            }
+            "box" => {
+                seen.first(2)?;
+                b = Some(bbox(c)?);
+            }
+            "boundary" => {
+                seen.first(4)?;
+                shape = Some(boundary(c)?);
+            }
+            "object_id" => {
+                seen.first(8)?;
+                object_id = Some(c.plain_str()?);
+            }
+            "class" => {
+                seen.first(16)?;
+                class = Some(c.plain_str()?.to_owned());
+            }
+            _ => return None,
+        }
+        Some(())
+    })?;
+    let shape = match (b, shape) {
+        (Some(b), Some(p)) => DetectionShape::Both(b, p),
+        (Some(b), None) => DetectionShape::Box(b),
+        (None, Some(p)) => DetectionShape::Boundary(p),
+        (None, None) => return None,
+    };
+    Some((Detection { score: score?, shape, object: None, class }, object_id))
+}
+
+fn ego(c: &mut Cursor<'_>) -> Option<Ego> {
+    let mut seen = Seen::default();
+    let (mut length, mut width, mut ego_poses) = (0.0, 0.0, Vec::new());
+    c.object(|c, key| {
+        match key {
+            "length" => {
+                seen.first(1)?;
+                length = c.non_negative()?;
+            }
+            "width" => {
+                seen.first(2)?;
+                width = c.non_negative()?;
+            }
+            "poses" => {
+                seen.first(4)?;
+                ego_poses = poses(c)?;
+            }
+            _ => return None,
+        }
+        Some(())
+    })?;
+    seen.has(0b111).then_some(Ego { length_m: length, width_m: width, poses: ego_poses })
+}
+
+fn frame(c: &mut Cursor<'_>) -> Option<Frame> {
+    let mut seen = Seen::default();
+    let (mut id, mut the_ego, mut gts, mut dets) = (None, None, Vec::new(), Vec::new());
+    c.object(|c, key| {
+        match key {
+            "id" => {
+                seen.first(1)?;
+                id = Some(c.plain_str()?.to_owned());
+            }
+            "ego" => {
+                seen.first(2)?;
+                the_ego = Some(ego(c)?);
+            }
+            "ground_truth" => {
+                seen.first(4)?;
+                c.array(|c| {
+                    gts.push(ground_truth(c)?);
+                    Some(())
+                })?;
+            }
+            "detections" => {
+                seen.first(8)?;
+                c.array(|c| {
+                    dets.push(detection(c)?);
+                    Some(())
+                })?;
+            }
+            _ => return None,
+        }
+        Some(())
+    })?;
+    let detections = dets
+        .into_iter()
+        .map(|(mut det, object_id)| {
+            if let Some(id) = object_id {
+                det.object = Some(gts.iter().position(|g| g.id == id)?);
+            }
+            Some(det)
+        })
+        .collect::<Option<Vec<_>>>()?;
+    Frame::new(id?, the_ego?, gts, detections).ok()
+}
