@@ -69,31 +69,40 @@ fn stream_frames<T: Send>(
 pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
     let config = config(&args.metric)?;
     let mut evaluation = Evaluation::new(config.clone())?;
+    // Per-pair results are kept only for the JSON output, which lists them; the summary
+    // needs their count alone.
     let mut pairs: Vec<NamedPair> = Vec::new();
+    let mut n_pairs = 0;
     // Each frame is evaluated on its own, on any thread, into a one-frame evaluation; merged
     // in file order these equal, bit for bit, one evaluation of the whole file.
     let evaluate_frame = |frame: Frame| {
         let mut one = Evaluation::new(config.clone()).expect("the config was validated");
-        let named: Vec<NamedPair> = one
-            .add_frame(&frame)
-            .into_iter()
-            .map(|result| NamedPair {
-                frame: frame.id().to_owned(),
-                gt: frame.ground_truth()[result.gt_idx].id.clone(),
-                result,
-            })
-            .collect();
-        (one, named)
+        let results = one.add_frame(&frame);
+        let count = results.len();
+        let named: Vec<NamedPair> = if args.json {
+            results
+                .into_iter()
+                .map(|result| NamedPair {
+                    frame: frame.id().to_owned(),
+                    gt: frame.ground_truth()[result.gt_idx].id.clone(),
+                    result,
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        (one, count, named)
     };
-    stream_frames(&args.frames, evaluate_frame, |(one, named)| {
+    stream_frames(&args.frames, evaluate_frame, |(one, count, named)| {
         evaluation.merge(&one).expect("same config");
+        n_pairs += count;
         pairs.extend(named);
     })?;
     let report = evaluation.finish();
     let text = if args.json {
         egolab_frames::metrics_json(&config, &report, &pairs)
     } else {
-        summary::render(&args.frames, &report, pairs.len())
+        summary::render(&args.frames, &report, n_pairs)
     };
     output::emit(args.out.as_deref(), &text)?;
     Ok(exit::OK)

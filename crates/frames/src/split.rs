@@ -241,6 +241,28 @@ const NESTED: [bool; 256] = table(b"\"[]{}");
 /// ... at the top of the value (a scalar ends at a separator or white space).
 const TOP: [bool; 256] = table(b"\"[]{},\t\n\r ");
 
+/// The first index from `i` on whose byte is `"` or a bracket (or the end), eight bytes at a
+/// time: inside a frame these are the only bytes that matter, and they are sparse.
+fn skip_to_quote_or_bracket(bytes: &[u8], mut i: usize) -> usize {
+    const ONES: u64 = 0x0101_0101_0101_0101;
+    const HIGH: u64 = 0x8080_8080_8080_8080;
+    // Bytes of `word` equal to zero, flagged in their high bit; exact for the lowest one.
+    let zero = |word: u64| word.wrapping_sub(ONES) & !word & HIGH;
+    while let Some(chunk) = bytes.get(i..i + 8) {
+        let word = u64::from_le_bytes(chunk.try_into().expect("eight bytes"));
+        // '[' 0x5B and '{' 0x7B, ']' 0x5D and '}' 0x7D differ only in bit 0x20.
+        let folded = word | (ONES * 0x20);
+        let found = zero(word ^ (ONES * b'"' as u64))
+            | zero(folded ^ (ONES * 0x7B))
+            | zero(folded ^ (ONES * 0x7D));
+        if found != 0 {
+            return i + (found.trailing_zeros() / 8) as usize;
+        }
+        i += 8;
+    }
+    i
+}
+
 /// The state of the search for a value's end, carried across buffer refills.
 #[derive(Default)]
 struct Scan {
@@ -266,6 +288,9 @@ impl Scan {
             } else {
                 &TOP
             };
+            if !self.in_string && self.depth > 0 {
+                i = skip_to_quote_or_bracket(bytes, i);
+            }
             while i < bytes.len() && !stops[bytes[i] as usize] {
                 i += 1;
             }

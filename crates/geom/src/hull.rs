@@ -203,7 +203,7 @@ const HALF_TURN: f64 = 2.0;
 /// The diamond angle of a non-zero vector: 0 along +x, 1 along +y, 2 along -x, 3 along -y,
 /// linear in between along the diamond |x| + |y| = 1, so strictly increasing with the angle.
 #[inline]
-fn diamond_angle(d: Vec2) -> f64 {
+pub(crate) fn diamond_angle(d: Vec2) -> f64 {
     if d.y >= 0.0 {
         if d.x >= 0.0 { d.y / (d.x + d.y) } else { 1.0 - d.x / (d.y - d.x) }
     } else if d.x < 0.0 {

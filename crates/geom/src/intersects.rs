@@ -7,30 +7,56 @@ use crate::predicates::{orient, point_on_segment, segments_intersect};
 use crate::{Box2, Vec2};
 use std::cmp::Ordering;
 
-/// Whether `p` lies in the closed box whose corners are `corners` (counter-clockwise, as
-/// [`Box2::corners`] gives them). A box of zero area is the segment or point it collapses to.
-pub fn point_in_box(p: Vec2, corners: &[Vec2; 4], zero_area: bool) -> bool {
-    if zero_area {
-        return (0..4).any(|i| point_on_segment(corners[i], corners[(i + 1) % 4], p));
+/// A box as a closed region, its corners computed once for many containment and
+/// intersection tests (the ego's collision box meets every object at every time).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolidBox {
+    corners: [Vec2; 4],
+    zero_area: bool,
+    center: Vec2,
+    radius: f64,
+}
+
+impl SolidBox {
+    /// The closed region of `bx`.
+    pub fn new(bx: &Box2) -> SolidBox {
+        let radius = 0.5 * (bx.length() * bx.length() + bx.width() * bx.width()).sqrt();
+        SolidBox { corners: bx.corners(), zero_area: bx.area() == 0.0, center: bx.center(), radius }
     }
-    (0..4).all(|i| orient(corners[i], corners[(i + 1) % 4], p) != Ordering::Less)
+
+    /// The corners, counter-clockwise (as [`Box2::corners`]).
+    pub fn corners(&self) -> &[Vec2; 4] {
+        &self.corners
+    }
+
+    /// The centre and the radius of the circle through the corners.
+    pub fn circle(&self) -> (Vec2, f64) {
+        (self.center, self.radius)
+    }
+
+    /// Whether `p` lies in the closed box. A box of zero area is the segment or point it
+    /// collapses to.
+    pub fn contains(&self, p: Vec2) -> bool {
+        let c = &self.corners;
+        if self.zero_area {
+            return (0..4).any(|i| point_on_segment(c[i], c[(i + 1) % 4], p));
+        }
+        (0..4).all(|i| orient(c[i], c[(i + 1) % 4], p) != Ordering::Less)
+    }
 }
 
 /// Whether any of `points` lies in the closed box (a point set collides when any point lies in
 /// the box, metrics.md "Collision").
-pub fn points_intersect_box(points: &[Vec2], bx: &Box2) -> bool {
-    let corners = bx.corners();
-    let zero_area = bx.area() == 0.0;
-    points.iter().any(|&p| point_in_box(p, &corners, zero_area))
+pub fn points_intersect_box(points: &[Vec2], bx: &SolidBox) -> bool {
+    points.iter().any(|&p| bx.contains(p))
 }
 
 /// Whether the solid region bounded by `ring` (a closed ring of either winding; it may be the
 /// degenerate ring of a zero-area box) meets the closed box. A ring enclosing the box meets it
 /// (metrics.md, exact rule 8: a polygon collides as a solid).
-pub fn ring_intersects_box(ring: &[Vec2], bx: &Box2) -> bool {
-    let corners = bx.corners();
-    let zero_area = bx.area() == 0.0;
-    if ring.iter().any(|&p| point_in_box(p, &corners, zero_area)) {
+pub fn ring_intersects_box(ring: &[Vec2], bx: &SolidBox) -> bool {
+    let corners = bx.corners;
+    if ring.iter().any(|&p| bx.contains(p)) {
         return true;
     }
     if corners.iter().any(|&c| point_in_ring(c, ring)) {
@@ -76,9 +102,13 @@ mod tests {
         Box2::new(Vec2::new(x, y), l, w, 0.0).unwrap()
     }
 
+    fn solid(x: f64, y: f64, l: f64, w: f64) -> SolidBox {
+        SolidBox::new(&bx(x, y, l, w))
+    }
+
     #[test]
     fn touching_rings_collide_and_separated_ones_do_not() {
-        let ego = bx(0.0, 0.0, 2.0, 2.0);
+        let ego = solid(0.0, 0.0, 2.0, 2.0);
         // A unit square whose left edge is x = 1, the ego box's right edge.
         let touching = bx(1.5, 0.0, 1.0, 1.0).corners();
         assert!(ring_intersects_box(&touching, &ego));
@@ -88,7 +118,7 @@ mod tests {
 
     #[test]
     fn an_enclosing_ring_collides() {
-        let ego = bx(0.0, 0.0, 2.0, 2.0);
+        let ego = solid(0.0, 0.0, 2.0, 2.0);
         let big = bx(0.0, 0.0, 10.0, 10.0).corners();
         assert!(ring_intersects_box(&big, &ego));
         // And a ring inside the box.
@@ -97,14 +127,15 @@ mod tests {
 
     #[test]
     fn point_sets_and_zero_area_boxes() {
-        let ego = bx(0.0, 0.0, 2.0, 2.0);
+        let ego = solid(0.0, 0.0, 2.0, 2.0);
         assert!(points_intersect_box(&[Vec2::new(5.0, 5.0), Vec2::new(1.0, 1.0)], &ego));
         assert!(!points_intersect_box(&[Vec2::new(5.0, 5.0)], &ego));
         // A zero-width box (a segment from x = 1 to x = 3 on y = 0) touches the ego box.
         let flat = bx(2.0, 0.0, 2.0, 0.0);
+        let flat_solid = SolidBox::new(&flat);
         assert!(ring_intersects_box(&flat.corners(), &ego));
         // Points on the segment's line but off the segment are not in the flat box.
-        assert!(!points_intersect_box(&[Vec2::new(4.0, 0.0)], &flat));
-        assert!(points_intersect_box(&[Vec2::new(2.5, 0.0)], &flat));
+        assert!(!points_intersect_box(&[Vec2::new(4.0, 0.0)], &flat_solid));
+        assert!(points_intersect_box(&[Vec2::new(2.5, 0.0)], &flat_solid));
     }
 }

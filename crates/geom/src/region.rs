@@ -61,8 +61,8 @@ fn box_box(x: &Box2, y: &Box2) -> f64 {
         return 0.0;
     }
     // Cheap rejection: the circumscribed circles are apart.
-    let rx = 0.5 * x.length().hypot(x.width());
-    let ry = 0.5 * y.length().hypot(y.width());
+    let rx = 0.5 * (x.length() * x.length() + x.width() * x.width()).sqrt();
+    let ry = 0.5 * (y.length() * y.length() + y.width() * y.width()).sqrt();
     if (x.center() - y.center()).length() > (rx + ry) * (1.0 + 1e-12) {
         return 0.0;
     }

@@ -55,7 +55,9 @@ fn lines_meet((a, b): (Vec2, Vec2), (p, q): (Vec2, Vec2)) -> Vec2 {
 /// The area of `p ∩ q`, both counter-clockwise simple rings strictly star-shaped about `c`
 /// (checked by the caller with [`is_star_about`]).
 pub(crate) fn star_intersection_area(p: &[Vec2], q: &[Vec2], c: Vec2) -> f64 {
-    let angle = |v: Vec2| (v.y - c.y).atan2(v.x - c.x);
+    // Any angle-like key that increases with the angle orders the directions; the diamond
+    // angle needs a division, not an atan2.
+    let angle = |v: Vec2| crate::hull::diamond_angle(v - c);
     let first = |ring: &[Vec2]| {
         (0..ring.len()).min_by(|&i, &j| angle(ring[i]).total_cmp(&angle(ring[j]))).unwrap_or(0)
     };

@@ -84,16 +84,16 @@ impl ApAccumulator {
         if self.n_gt == 0 {
             return ApPair { ap: None, apd: None };
         }
-        let mut order: Vec<&Entry> = self.entries.iter().collect();
-        // Score descending; ties in frame order, then detection order.
-        order.sort_by(|a, b| {
-            b.score
-                .total_cmp(&a.score)
-                .then(a.frame_seq.cmp(&b.frame_seq))
-                .then(a.det_idx.cmp(&b.det_idx))
-        });
-        let ap = area(order.iter().map(|e| (e.tp, 1.0)), self.n_gt as f64, interp);
-        let apd = area(order.iter().map(|e| (e.tp, e.weight)), self.gt_weight.value(), interp);
+        // Score descending; ties in frame order, then detection order: an integer key, so
+        // that the sort moves plain values (a million of them for a large data set). Scores
+        // are in [0, 1], where the bits of a double order like the numbers (+ 0.0 folds -0).
+        let key = |e: &Entry| (u64::MAX - (e.score + 0.0).to_bits(), e.frame_seq, e.det_idx);
+        let mut order: Vec<((u64, u64, u32), bool, f64)> =
+            self.entries.iter().map(|e| (key(e), e.tp, e.weight)).collect();
+        // The keys are unique, so an unstable sort gives the one order.
+        order.sort_unstable_by_key(|e| e.0);
+        let ap = area(order.iter().map(|e| (e.1, 1.0)), self.n_gt as f64, interp);
+        let apd = area(order.iter().map(|e| (e.1, e.2)), self.gt_weight.value(), interp);
         ApPair { ap: Some(ap), apd: Some(apd) }
     }
 }

@@ -10,7 +10,7 @@ use crate::prepared::{PreparedFrame, distance};
 use crate::report::{ApAtTime, BucketAp, ClassAp, CollisionAtTime, Report, SdeSummary};
 use crate::support_distance::{EgoAxes, SupportDistances};
 use crate::{Config, Frame, MetricsError, Sde};
-use egolab_geom::{Box2, RigidMotion, Vec2};
+use egolab_geom::{Box2, RigidMotion, SolidBox, Vec2};
 use std::cell::RefCell;
 use std::collections::{BTreeMap, HashMap};
 
@@ -146,10 +146,11 @@ impl Evaluation {
         let ego = frame.ego();
         for (k, timed) in ego.poses.iter().enumerate() {
             let at = TimeView::new(&pf, k, timed.pose, &config);
-            let ego_box =
-                Box2::new(timed.pose.position, ego.length_m, ego.width_m, timed.pose.theta)
+            let ego_box = SolidBox::new(
+                &Box2::new(timed.pose.position, ego.length_m, ego.width_m, timed.pose.theta)
                     .expect("ego sizes are checked by Frame::new")
-                    .scaled(config.ego_scale);
+                    .scaled(config.ego_scale),
+            );
             let alive: Vec<usize> = (0..pf.gts.len()).filter(|&g| at.gt[g].is_some()).collect();
             let slot = self.by_time.entry(TimeKey::of(timed.t_s)).or_default();
             let outcomes = at.greedy(&pf.by_score, &alive, Criterion::Sde, &ious);
@@ -380,7 +381,13 @@ struct TimeView {
 fn apd_weight(own: &EgoAxes, c: Vec2, config: &Config) -> f64 {
     let (lon, lat) = own.coordinates(c);
     let d = (lon.abs() + lat.abs()).max(config.d_min_m);
-    1.0 / d.powf(config.beta)
+    // An integer exponent (the default 3) by multiplication: pow costs more than the rest
+    // of the weight, and the two agree to an ulp.
+    if config.beta.fract() == 0.0 && config.beta.abs() <= 64.0 {
+        1.0 / d.powi(config.beta as i32)
+    } else {
+        1.0 / d.powf(config.beta)
+    }
 }
 
 impl TimeView {

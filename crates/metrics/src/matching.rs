@@ -3,7 +3,7 @@
 //! Source: metrics.md "Matching and average precision", exact rule 5; paper Sec. 5 and its
 //! footnote on IoU-AP.
 
-use crate::prepared::distance;
+use crate::prepared::within;
 use egolab_geom::Vec2;
 
 /// How a detection picks its ground truth among the candidates in its gate.
@@ -49,7 +49,7 @@ pub(crate) fn greedy_match(
             let c = det_center(det_idx);
             let mut best: Option<(usize, f64)> = None;
             for (slot, &gt_idx) in gts.iter().enumerate() {
-                if taken[slot] || distance(c, gt_center(gt_idx)) > gate_m {
+                if taken[slot] || !within(c, gt_center(gt_idx), gate_m) {
                     continue;
                 }
                 let key = judge.key(det_idx, gt_idx);

@@ -4,7 +4,8 @@ use crate::frame::{Boundary, Detection, Frame, GroundTruth};
 use crate::support_distance::{EgoAxes, SupportDistances, support_distances};
 use crate::{Config, IouRegion};
 use egolab_geom::{
-    Box2, ConvexHull, Region, RigidMotion, Vec2, iou, points_intersect_box, ring_intersects_box,
+    Box2, ConvexHull, Region, RigidMotion, SolidBox, Vec2, iou, points_intersect_box,
+    ring_intersects_box,
 };
 use std::borrow::Cow;
 
@@ -62,10 +63,10 @@ impl<'a> Shape<'a> {
 
     /// Whether the shape moved by `motion` meets the closed box `ego_box` (metrics.md
     /// "Collision"; touching counts).
-    pub(crate) fn collides(&self, motion: &RigidMotion, ego_box: &Box2) -> bool {
+    pub(crate) fn collides(&self, motion: &RigidMotion, ego_box: &SolidBox) -> bool {
         // Reject far shapes without moving their points. The margin dwarfs rounding.
-        let ego_radius = 0.5 * ego_box.length().hypot(ego_box.width());
-        let gap = (motion.apply(self.reach.0) - ego_box.center()).length();
+        let (ego_center, ego_radius) = ego_box.circle();
+        let gap = (motion.apply(self.reach.0) - ego_center).length();
         if gap > (self.reach.1 + ego_radius) * (1.0 + 1e-9) + 1e-9 {
             return false;
         }
@@ -141,6 +142,15 @@ pub(crate) fn distance(a: Vec2, b: Vec2) -> f64 {
     let dx = a.x - b.x;
     let dy = a.y - b.y;
     (dx * dx + dy * dy).sqrt()
+}
+
+/// Whether `b` is within `gate_m` of `a`, as the gate is written: `sqrt(dx*dx + dy*dy) <= gate`
+/// (metrics.md, exact rule 5). The square root is skipped when one coordinate alone is
+/// farther: the computed root is never below `|dx|` or `|dy|`, so the answer is the same.
+pub(crate) fn within(a: Vec2, b: Vec2, gate_m: f64) -> bool {
+    let dx = a.x - b.x;
+    let dy = a.y - b.y;
+    dx.abs() <= gate_m && dy.abs() <= gate_m && (dx * dx + dy * dy).sqrt() <= gate_m
 }
 
 /// Index of the candidate nearest to `p` within `gate_m` (closed); ties to the first.
