@@ -63,7 +63,7 @@ impl<'a> Cursor<'a> {
     }
 
     fn non_negative(&mut self) -> Option<f64> {
-        self.number().filter(|x| !(*x < 0.0))
+        self.number().filter(|x| *x >= 0.0)
     }
 
     /// Calls `field` with each key of an object; `field` reads the value.

@@ -135,12 +135,15 @@ where
     })
 }
 
+/// A frame's problems: `(object, field, message)` each.
+type FrameProblems = Vec<(Option<String>, String, String)>;
+
 /// One frame, parsed and checked: the value, or its problems. `id` is the frame's id when it
 /// has a usable one (for the file-wide duplicate check).
 struct Parsed<T> {
     id: Option<String>,
     label: String,
-    value: Result<T, Vec<(Option<String>, String, String)>>,
+    value: Result<T, FrameProblems>,
 }
 
 impl<T> Parsed<T> {
@@ -469,7 +472,7 @@ mod tests {
     use super::*;
 
     /// Both paths on one frame's text.
-    fn both(text: &str) -> (Option<Frame>, Result<Frame, Vec<(Option<String>, String, String)>>) {
+    fn both(text: &str) -> (Option<Frame>, Result<Frame, FrameProblems>) {
         let raw = Located { bytes: text.as_bytes().to_vec(), line: 1, column: 1 };
         (fast::parse_frame(text.as_bytes()), parse_frame_in_full(0, &raw).unwrap().value)
     }
