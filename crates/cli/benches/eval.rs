@@ -1,6 +1,9 @@
-//! `egolab eval` end to end on a generated file of 100,000 known pairs x 21 times (boxes and
+//! `egolab eval` end to end on generated files of 100,000 known pairs x 21 times (boxes and
 //! star polygons mixed; IoU, collisions and SDE-AP@t included; summary output; parsing
-//! included), timed as a whole process.
+//! included), timed as a whole process. Two mixes:
+//! - `mixed`: box ground truth; one detection in 10 is a 256-vertex star polygon (353 MB);
+//! - `heavy`: half the ground truths have 32-vertex outlines, one detection in 5 is a
+//!   256-vertex star polygon (522 MB).
 //!
 //! Run: `cargo bench --bench eval`; figures go to reports/perf.md.
 
@@ -29,10 +32,20 @@ impl SplitMix {
 const FRAMES: usize = 5_000;
 const OBJECTS: usize = 20;
 const TIMES: usize = 21;
-/// One detection in this many is a 256-vertex star polygon (with its box).
-const STAR_EVERY: usize = 5;
-/// One ground truth in this many has a 32-vertex outline.
-const OUTLINE_EVERY: usize = 2;
+
+/// What a generated file holds besides boxes.
+struct Mix {
+    name: &'static str,
+    /// One detection in this many is a 256-vertex star polygon (with its box).
+    star_every: usize,
+    /// One ground truth in this many has a 32-vertex outline, if any.
+    outline_every: Option<usize>,
+}
+
+const MIXES: [Mix; 2] = [
+    Mix { name: "mixed", star_every: 10, outline_every: None },
+    Mix { name: "heavy", star_every: 5, outline_every: Some(2) },
+];
 
 fn poses(s: &mut String, x0: f64, y0: f64, theta0: f64, speed: f64, turn: f64) {
     s.push_str("\"poses\": [");
@@ -74,7 +87,7 @@ fn around(
         .collect()
 }
 
-fn generate(path: &Path) {
+fn generate(path: &Path, mix: &Mix) {
     let mut rng = SplitMix(100_000);
     let mut s = String::with_capacity(400 << 20);
     s.push_str("{\"format\": \"egolab.frames/1\", \"frames\": [\n");
@@ -97,7 +110,7 @@ fn generate(path: &Path) {
                 "{}{{\"id\": \"obj-{g}\", \"box\": {{\"x\": {x}, \"y\": {y}, \"length\": {l}, \"width\": {w}, \"theta\": {theta}}}, ",
                 if g > 0 { ", " } else { "" }
             );
-            if g % OUTLINE_EVERY == 0 {
+            if mix.outline_every.is_some_and(|every| g % every == 0) {
                 // A rounded-rectangle car outline: the box's support function shrunk at the corners.
                 let pts = around(x, y, theta, 32, |_, a| {
                     let (c, sn) = (a.cos().abs().max(1e-9), a.sin().abs().max(1e-9));
@@ -122,7 +135,7 @@ fn generate(path: &Path) {
                 y + dy,
                 theta + rng.range(-0.05, 0.05)
             );
-            if g % STAR_EVERY == 0 {
+            if g % mix.star_every == 0 {
                 let noise: Vec<f64> = (0..256).map(|_| rng.range(0.9, 1.1)).collect();
                 let pts = around(x + dx, y + dy, theta, 256, |i, a| {
                     let (c, sn) = (a.cos().abs().max(1e-9), a.sin().abs().max(1e-9));
@@ -148,27 +161,33 @@ fn generate(path: &Path) {
     std::fs::write(path, s).unwrap();
 }
 
-fn bench_file() -> PathBuf {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("target").join("bench-eval-100k.json");
+fn bench_file(mix: &Mix) -> PathBuf {
+    let name = format!("bench-eval-100k-{}.json", mix.name);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("target").join(name);
     if !path.exists() {
-        generate(&path);
+        generate(&path, mix);
     }
     path
 }
 
 fn eval_100k(c: &mut Criterion) {
-    let path = bench_file();
-    let size_mb = std::fs::metadata(&path).unwrap().len() as f64 / 1e6;
-    eprintln!("{}: {size_mb:.0} MB", path.display());
-    let mut group = c.benchmark_group("eval");
+    let mut group = c.benchmark_group("eval_100k_pairs_21_times");
     group.sample_size(10);
-    group.bench_function("100k_pairs_21_times_summary", |b| {
-        b.iter(|| {
-            let out =
-                Command::new(env!("CARGO_BIN_EXE_egolab")).arg("eval").arg(&path).output().unwrap();
-            assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-        })
-    });
+    for mix in &MIXES {
+        let path = bench_file(mix);
+        let size_mb = std::fs::metadata(&path).unwrap().len() as f64 / 1e6;
+        eprintln!("{}: {size_mb:.0} MB", path.display());
+        group.bench_function(mix.name, |b| {
+            b.iter(|| {
+                let out = Command::new(env!("CARGO_BIN_EXE_egolab"))
+                    .arg("eval")
+                    .arg(&path)
+                    .output()
+                    .unwrap();
+                assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+            })
+        });
+    }
     group.finish();
 }
 
