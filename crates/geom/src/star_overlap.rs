@@ -16,7 +16,8 @@ use std::cmp::Ordering;
 /// from which every ray meets the boundary once.
 pub(crate) fn is_star_about(ring: &[Vec2], c: Vec2) -> bool {
     let n = ring.len();
-    (0..n).all(|i| orient(c, ring[i], ring[(i + 1) % n]) == Ordering::Greater)
+    (0..n)
+        .all(|i| orient(c, ring[i], ring[if i + 1 == n { 0 } else { i + 1 }]) == Ordering::Greater)
 }
 
 /// One polygon seen from the centre: its vertices from the one of smallest angle on.
@@ -26,8 +27,20 @@ struct Fan<'a> {
 }
 
 impl Fan<'_> {
+    /// Sorted vertex `k`, for `k` up to twice the length (integer division is the slowest
+    /// step of the sweep otherwise).
     fn vertex(&self, k: usize) -> Vec2 {
-        self.ring[(self.first + k) % self.ring.len()]
+        let n = self.ring.len();
+        let mut i = self.first + k;
+        while i >= n {
+            i -= n;
+        }
+        self.ring[i]
+    }
+
+    /// The sorted index after `k`.
+    fn next(&self, k: usize) -> usize {
+        if k + 1 == self.ring.len() { 0 } else { k + 1 }
     }
 
     /// The edge starting at sorted vertex `k`.
@@ -62,25 +75,35 @@ pub(crate) fn star_intersection_area(p: &[Vec2], q: &[Vec2], c: Vec2) -> f64 {
         (0..ring.len()).min_by(|&i, &j| angle(ring[i]).total_cmp(&angle(ring[j]))).unwrap_or(0)
     };
     let fans = [Fan { ring: p, first: first(p) }, Fan { ring: q, first: first(q) }];
-    // Every vertex direction of both, in angle order: (angle, owner, sorted index).
+    // Every vertex direction of both, in angle order: (angle, owner, sorted index). Each
+    // fan is already in angle order from its first vertex, so a merge suffices.
+    let angles: [Vec<f64>; 2] = [0, 1]
+        .map(|owner| (0..fans[owner].ring.len()).map(|k| angle(fans[owner].vertex(k))).collect());
     let mut events: Vec<(f64, usize, usize)> = Vec::with_capacity(p.len() + q.len());
-    for (owner, f) in fans.iter().enumerate() {
-        events.extend((0..f.ring.len()).map(|k| (angle(f.vertex(k)), owner, k)));
+    let (mut i, mut j) = (0, 0);
+    while i < angles[0].len() || j < angles[1].len() {
+        let take_p = j == angles[1].len() || (i < angles[0].len() && angles[0][i] <= angles[1][j]);
+        if take_p {
+            events.push((angles[0][i], 0, i));
+            i += 1;
+        } else {
+            events.push((angles[1][j], 1, j));
+            j += 1;
+        }
     }
-    events.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     // Before the first vertex of a polygon is passed, its wrapping edge (last to first)
     // spans the wedge.
     let mut current = [p.len() - 1, q.len() - 1];
     let mut twice_area = 0.0f64;
     for (i, &(_, owner, k)) in events.iter().enumerate() {
         current[owner] = k;
-        let (_, next_owner, next_k) = events[(i + 1) % events.len()];
+        let (_, next_owner, next_k) = events[if i + 1 == events.len() { 0 } else { i + 1 }];
         let start_dir = fans[owner].vertex(k);
         let end_dir = fans[next_owner].vertex(next_k);
         // Each polygon's boundary at the wedge's two sides; a polygon's own vertex is exact.
         let at = |side_owner: usize, side_k: usize, dir: Vec2, who: usize| {
             if side_owner == who
-                && (side_k == current[who] || side_k == (current[who] + 1) % fans[who].ring.len())
+                && (side_k == current[who] || side_k == fans[who].next(current[who]))
             {
                 fans[who].vertex(side_k)
             } else {

@@ -29,9 +29,14 @@ impl SplitMix {
     }
 }
 
-fn star(rng: &mut SplitMix, center: Pose2) -> Polygon {
-    let radii = (0..256).map(|_| rng.range(0.8, 1.2)).collect();
+/// A 256-vertex star polygon with radii off by up to `noise` (relative).
+fn star_with(rng: &mut SplitMix, center: Pose2, noise: f64) -> Polygon {
+    let radii = (0..256).map(|_| rng.range(1.0 - noise, 1.0 + noise)).collect();
     StarPolygon::new(center, 2.3, radii).unwrap().to_polygon().unwrap()
+}
+
+fn star(rng: &mut SplitMix, center: Pose2) -> Polygon {
+    star_with(rng, center, 0.2)
 }
 
 fn sde_at(c: &mut Criterion) {
@@ -72,8 +77,17 @@ fn polygon_iou(c: &mut Criterion) {
     group.bench_function("star256_box", |bench| {
         bench.iter(|| iou(Region::Polygon(black_box(&sa)), Region::Box(black_box(&b))))
     });
+    // Radii off by 20% around centres 0.36 m apart: no point sees both whole, so one is
+    // triangulated and the other clipped by each triangle.
     group.bench_function("star256_star256", |bench| {
         bench.iter(|| iou(Region::Polygon(black_box(&sa)), Region::Polygon(black_box(&sb))))
+    });
+    // Radii off by 5% around centres 0.1 m apart (a good detection of its truth): both are
+    // star-shaped about one point, and the angular sweep applies.
+    let ta = star_with(&mut rng, Pose2::new(12.0, 3.0, 0.2), 0.05);
+    let tb = star_with(&mut rng, Pose2::new(12.1, 3.0, 0.25), 0.05);
+    group.bench_function("star256_star256_common_centre", |bench| {
+        bench.iter(|| iou(Region::Polygon(black_box(&ta)), Region::Polygon(black_box(&tb))))
     });
     group.finish();
 }
