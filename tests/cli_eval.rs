@@ -198,3 +198,72 @@ fn validate_accepts_the_example_and_the_cli_rejects_bad_flags() {
     assert_eq!(out.status.code(), Some(2));
     assert!(text(&out).1.contains("opening frames file no/such/file.json"), "{}", text(&out).1);
 }
+
+/// A frames file of `n` frames with moving objects, boxes, outlines and classes, made from
+/// closed formulas so that it needs no generator.
+fn many_frames(n: usize) -> String {
+    let mut frames = Vec::new();
+    for f in 0..n {
+        let a = f as f64 * 0.37;
+        let poses = |x0: f64, y0: f64, v: f64| {
+            (0..5).map(|k| serde_json::json!({"t": k as f64 * 0.5, "x": x0 + v * k as f64 * 0.5, "y": y0, "theta": 0.01 * k as f64})).collect::<Vec<_>>()
+        };
+        let gts: Vec<Value> = (0..6)
+            .map(|g| {
+                let (x, y) = (4.0 + 5.0 * g as f64 + a.sin(), (g as f64 - 2.5) * 2.2 + a.cos());
+                serde_json::json!({"id": format!("o{g}"), "class": if g % 2 == 0 { "car" } else { "truck" },
+                    "box": {"x": x, "y": y, "length": 4.5, "width": 1.9, "theta": 0.0},
+                    "boundary": {"polygon": [[x - 2.2, y - 0.9], [x + 2.25, y - 0.95], [x + 2.2, y + 0.9], [x - 2.25, y + 0.95]]},
+                    "poses": poses(x, y, 2.0 + g as f64)})
+            })
+            .collect();
+        let dets: Vec<Value> = (0..6)
+            .map(|g| {
+                let (x, y) = (4.1 + 5.0 * g as f64 + a.sin(), (g as f64 - 2.5) * 2.2 + a.cos() - 0.1 * (a + g as f64).sin());
+                serde_json::json!({"score": ((f * 7 + g * 3) % 10) as f64 / 10.0, "object_id": format!("o{g}"),
+                    "class": if g % 2 == 0 { "car" } else { "truck" },
+                    "box": {"x": x, "y": y, "length": 4.7, "width": 2.0, "theta": 0.02}})
+            })
+            .collect();
+        let ego = serde_json::json!({"length": 4.8, "width": 2.0, "poses": poses(0.0, 0.0, 8.0)});
+        frames.push(serde_json::json!({"id": format!("f{f}"), "ego": ego, "ground_truth": gts, "detections": dets}));
+    }
+    serde_json::to_string(&serde_json::json!({"format": "egolab.frames/1", "frames": frames}))
+        .unwrap()
+}
+
+#[test]
+fn output_is_byte_identical_for_any_thread_count() {
+    let dir = scratch("jobs");
+    std::fs::write(dir.join("many.json"), many_frames(300)).unwrap();
+    let run = |jobs: &str| {
+        let out = egolab(&dir, &["eval", "many.json", "--json", "--jobs", jobs]);
+        assert!(out.status.success(), "{}", text(&out).1);
+        out.stdout
+    };
+    let one = run("1");
+    assert_eq!(one, run("2"));
+    assert_eq!(one, run("7"));
+    let m: Value = serde_json::from_slice(&one).unwrap();
+    assert_eq!(m["pairs"].as_array().unwrap().len(), 1800);
+    assert_eq!(m["ap"]["by_t"].as_array().unwrap().len(), 5);
+    assert!(m["by_class"]["truck"]["sde_ap"].is_number());
+}
+
+#[test]
+fn a_closed_stdout_is_not_an_error() {
+    // `egolab eval --json big.json | head -c 1`: the pipe closes early; exit code 0.
+    let dir = scratch("pipe");
+    std::fs::write(dir.join("many.json"), many_frames(200)).unwrap();
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_egolab"))
+        .args(["eval", "many.json", "--json"])
+        .current_dir(&dir)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
+}

@@ -49,20 +49,22 @@ fn open(path: &Path) -> anyhow::Result<Box<dyn Read + Send>> {
     Ok(Box::new(file))
 }
 
-/// Threads for parsing and evaluating frames: every core (the splitter and the in-order merge
-/// are light and share them).
-fn threads() -> usize {
-    std::thread::available_parallelism().map_or(1, |n| n.get())
+/// Threads for parsing and evaluating frames: `--jobs`, else every core (the splitter and the
+/// in-order merge are light and share them).
+fn threads(jobs: Option<usize>) -> usize {
+    jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
 }
 
-/// Streams the frames of `path` through `map` in parallel and into `consume` in file order.
+/// Streams the frames of `path` through `map` on `jobs` threads and into `consume` in file
+/// order.
 fn stream_frames<T: Send>(
     path: &Path,
+    jobs: Option<usize>,
     map: impl Fn(Frame) -> T + Sync,
     consume: impl FnMut(T),
 ) -> anyhow::Result<usize> {
     let input = open(path)?;
-    read_frames_with(input, threads(), map, consume)
+    read_frames_with(input, threads(jobs), map, consume)
         .with_context(|| format!("reading frames file {}", path.display()))
 }
 
@@ -93,26 +95,34 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
         };
         (one, count, named)
     };
-    stream_frames(&args.frames, evaluate_frame, |(one, count, named)| {
-        evaluation.merge(&one).expect("same config");
-        n_pairs += count;
-        pairs.extend(named);
-    })?;
+    stream_frames(
+        &args.frames,
+        args.jobs.map(|n| n as usize),
+        evaluate_frame,
+        |(one, count, named)| {
+            evaluation.merge(&one).expect("same config");
+            n_pairs += count;
+            pairs.extend(named);
+        },
+    )?;
     let report = evaluation.finish();
-    let text = if args.json {
-        egolab_frames::metrics_json(&config, &report, &pairs)
+    if args.json {
+        output::emit(args.out.as_deref(), |out| {
+            egolab_frames::write_metrics_json(out, &config, &report, &pairs)
+        })?;
     } else {
-        summary::render(&args.frames, &report, n_pairs)
-    };
-    output::emit(args.out.as_deref(), &text)?;
+        let text = summary::render(&args.frames, &report, n_pairs);
+        output::emit(args.out.as_deref(), |out| out.write_all(text.as_bytes()))?;
+    }
     Ok(exit::OK)
 }
 
-pub fn validate(path: &Path) -> anyhow::Result<u8> {
+pub fn validate(path: &Path, jobs: Option<usize>) -> anyhow::Result<u8> {
     let mut n_frames = 0;
     let (mut n_gt, mut n_det) = (0, 0);
     stream_frames(
         path,
+        jobs,
         |frame| (frame.ground_truth().len(), frame.detections().len()),
         |(gts, dets)| {
             n_frames += 1;

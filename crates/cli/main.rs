@@ -28,7 +28,7 @@ fn main() -> ExitCode {
 fn run(cli: Cli) -> anyhow::Result<u8> {
     match cli.command {
         Command::Eval(args) => eval::eval(&args),
-        Command::Validate { frames } => eval::validate(&frames),
+        Command::Validate { frames, jobs } => eval::validate(&frames, jobs.map(|n| n as usize)),
         Command::Schema { format: SchemaFormat::Frames } => {
             let mut text = serde_json::to_string_pretty(&egolab_frames::frames_schema())?;
             text.push('\n');

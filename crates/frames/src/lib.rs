@@ -6,7 +6,7 @@
 //! the format's declaration, turned into a validated [`egolab_metrics::Frame`] and handed to
 //! the caller, so memory holds only the frames in flight. [`read_frames_with`] does the same
 //! with frames parsed on several threads, delivered in file order. Every problem is collected with its frame, object and field ([`Problem`]).
-//! [`metrics_json`] writes the output of shared/spec/metrics-output.md, and
+//! [`write_metrics_json`] writes the output of shared/spec/metrics-output.md, and
 //! [`frames_schema`] generates the JSON Schema of the input from the same declaration the
 //! validator uses.
 //!
@@ -34,4 +34,4 @@ mod write;
 pub use error::{FramesError, Problem};
 pub use read::{MAX_PROBLEMS, read_frames, read_frames_with};
 pub use spec::{FORMAT, frames_schema};
-pub use write::{METRICS_FORMAT, NamedPair, metrics_json};
+pub use write::{METRICS_FORMAT, NamedPair, write_metrics_json};

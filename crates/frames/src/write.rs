@@ -4,6 +4,7 @@
 use egolab_metrics::{Config, Interp, IouRegion, PairResult, Report};
 use serde::Serialize;
 use std::collections::BTreeMap;
+use std::io::Write;
 
 /// The format tag of the output.
 pub const METRICS_FORMAT: &str = "egolab.metrics/1";
@@ -155,8 +156,14 @@ fn stats_out(s: &egolab_metrics::CaseStats) -> StatsOut {
     }
 }
 
-/// The `egolab.metrics/1` document of an evaluation, as pretty JSON with a final newline.
-pub fn metrics_json(config: &Config, report: &Report, pairs: &[NamedPair]) -> String {
+/// Writes the `egolab.metrics/1` document of an evaluation to `out`, as pretty JSON with a
+/// final newline, streaming (a large evaluation's document is never held whole in memory).
+pub fn write_metrics_json(
+    out: &mut dyn Write,
+    config: &Config,
+    report: &Report,
+    pairs: &[NamedPair],
+) -> std::io::Result<()> {
     let output = Output {
         format: METRICS_FORMAT,
         config: config_out(config),
@@ -239,7 +246,6 @@ pub fn metrics_json(config: &Config, report: &Report, pairs: &[NamedPair]) -> St
                 .collect()
         }),
     };
-    let mut text = serde_json::to_string_pretty(&output).expect("plain data serializes");
-    text.push('\n');
-    text
+    serde_json::to_writer_pretty(&mut *out, &output).map_err(std::io::Error::from)?;
+    out.write_all(b"\n")
 }
