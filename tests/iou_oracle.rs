@@ -7,23 +7,7 @@ use egolab_geom::{Box2, Polygon, Pose2, Region, StarPolygon, Vec2, iou};
 use std::io::Write;
 use std::process::{Command, Stdio};
 
-/// SplitMix64 (Steele, Lea and Flood 2014): a seeded stream with no dependency, so that the
-/// cases are the same on every machine.
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
+use crate::support::splitmix::SplitMix;
 
 enum Shape {
     Box(Box2),

@@ -1,6 +1,7 @@
 //! Helpers: a scratch folder and a command for the built binary, and the pinned Python venv.
 
 pub mod python;
+pub mod splitmix;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

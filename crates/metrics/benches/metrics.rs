@@ -12,22 +12,9 @@ use egolab_metrics::{
 };
 use std::hint::black_box;
 
-/// SplitMix64: a seeded stream with no dependency.
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
+#[path = "../../../tests/support/splitmix.rs"]
+mod splitmix;
+use splitmix::SplitMix;
 
 /// A 256-vertex star polygon with radii off by up to `noise` (relative).
 fn star_with(rng: &mut SplitMix, center: Pose2, noise: f64) -> Polygon {
