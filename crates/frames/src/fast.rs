@@ -145,21 +145,22 @@ impl Seen {
     }
 }
 
-fn pose(c: &mut Cursor<'_>) -> Option<TimedPose> {
-    let (mut seen, mut v) = (Seen::default(), [0.0; 4]);
+/// An object of exactly the numeric fields `keys` (each once, any order); the `bool` says
+/// whether the field must be >= 0. The values come back in the order of `keys`.
+fn numbers<const N: usize>(c: &mut Cursor<'_>, keys: [(&str, bool); N]) -> Option<[f64; N]> {
+    let (mut seen, mut values) = (Seen::default(), [0.0; N]);
     c.object(|c, key| {
-        let (bit, value) = match key {
-            "t" => (0, c.non_negative()?),
-            "x" => (1, c.number()?),
-            "y" => (2, c.number()?),
-            "theta" => (3, c.number()?),
-            _ => return None,
-        };
-        seen.first(1 << bit)?;
-        v[bit] = value;
+        let slot = keys.iter().position(|(k, _)| *k == key)?;
+        seen.first(1 << slot)?;
+        values[slot] = if keys[slot].1 { c.non_negative()? } else { c.number()? };
         Some(())
     })?;
-    seen.has(0b1111).then(|| TimedPose { t_s: v[0], pose: Pose2::new(v[1], v[2], v[3]) })
+    seen.has((1 << N) - 1).then_some(values)
+}
+
+fn pose(c: &mut Cursor<'_>) -> Option<TimedPose> {
+    let [t, x, y, theta] = numbers(c, [("t", true), ("x", false), ("y", false), ("theta", false)])?;
+    Some(TimedPose { t_s: t, pose: Pose2::new(x, y, theta) })
 }
 
 fn poses(c: &mut Cursor<'_>) -> Option<Vec<TimedPose>> {
@@ -172,24 +173,9 @@ fn poses(c: &mut Cursor<'_>) -> Option<Vec<TimedPose>> {
 }
 
 fn bbox(c: &mut Cursor<'_>) -> Option<Box2> {
-    let (mut seen, mut v) = (Seen::default(), [0.0; 5]);
-    c.object(|c, key| {
-        let (bit, value) = match key {
-            "x" => (0, c.number()?),
-            "y" => (1, c.number()?),
-            "length" => (2, c.non_negative()?),
-            "width" => (3, c.non_negative()?),
-            "theta" => (4, c.number()?),
-            _ => return None,
-        };
-        seen.first(1 << bit)?;
-        v[bit] = value;
-        Some(())
-    })?;
-    if !seen.has(0b11111) {
-        return None;
-    }
-    Box2::new(Vec2::new(v[0], v[1]), v[2], v[3], v[4]).ok()
+    let keys = [("x", false), ("y", false), ("length", true), ("width", true), ("theta", false)];
+    let [x, y, length, width, theta] = numbers(c, keys)?;
+    Box2::new(Vec2::new(x, y), length, width, theta).ok()
 }
 
 fn boundary(c: &mut Cursor<'_>) -> Option<Boundary> {
