@@ -5,4 +5,5 @@ mod support;
 
 mod cli_eval;
 mod iou_oracle;
+mod metrics_oracle;
 mod schema;
