@@ -73,7 +73,7 @@ fn frames_file(seed: u64, n_frames: usize) -> Value {
                 let bx = json!({"x": x + dx, "y": y + dy, "length": l * rng.range(1.0 - grow, 1.0 + grow), "width": w * rng.range(1.0 - grow, 1.0 + grow), "theta": th + rng.range(-grow, grow)});
                 let mut det = json!({"score": score});
                 let shape = rng.next();
-                if shape < 0.5 || shape >= 0.95 {
+                if !(0.5..0.95).contains(&shape) {
                     det["box"] = bx.clone();
                 }
                 if (0.5..0.85).contains(&shape) {
