@@ -17,9 +17,13 @@ pub enum Axis {
 
 /// Support distance from the extremes `m <= M` of a coordinate over a shape: 0 when
 /// `m <= 0 <= M` (the line crosses or touches the shape), else `min(|m|, |M|)`.
+///
+/// Written without a branch: with `m <= M`, at most one of `max(m, 0)` (the shape lies on the
+/// positive side, and its nearest value is `m`) and `max(-M, 0)` (the negative side, nearest
+/// `-M`) is non-zero, and both are zero when the line crosses.
 #[inline]
 pub fn support_distance_of_range(m: f64, big_m: f64) -> f64 {
-    if m <= 0.0 && 0.0 <= big_m { 0.0 } else { m.abs().min(big_m.abs()) }
+    m.max(0.0) + (-big_m).max(0.0)
 }
 
 /// Support distance of a shape given by its vertices or points to the ego's line `axis`
@@ -133,6 +137,16 @@ mod tests {
             Vec2::new(cx + half, cy + half),
             Vec2::new(cx - half, cy + half),
         ]
+    }
+
+    #[test]
+    fn sd_of_a_range_is_the_nearest_extreme_or_zero() {
+        assert_eq!(support_distance_of_range(2.0, 4.0), 2.0);
+        assert_eq!(support_distance_of_range(-4.0, -2.5), 2.5);
+        assert_eq!(support_distance_of_range(-1.0, 3.0), 0.0);
+        assert_eq!(support_distance_of_range(0.0, 3.0), 0.0);
+        assert_eq!(support_distance_of_range(-3.0, 0.0), 0.0);
+        assert_eq!(support_distance_of_range(1.5, 1.5), 1.5);
     }
 
     #[test]
