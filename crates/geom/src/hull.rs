@@ -49,7 +49,7 @@ struct BoxForm {
 impl BoxForm {
     /// The ranges along `d` and `d.perp()`, sharing the work: since `v = u.perp()`,
     /// `|u . d.perp()| = |v . d|` and `|v . d.perp()| = |u . d|`.
-    #[inline]
+    #[inline(always)]
     fn ranges(&self, origin: Vec2, d: Vec2) -> ((f64, f64), (f64, f64)) {
         let c = self.center - origin;
         let (ud, vd) = (self.u.dot(d).abs(), self.v.dot(d).abs());
@@ -138,15 +138,16 @@ impl ConvexHull {
             );
         }
         let value = |i: usize| (self.vertices[i] - origin).dot(dir);
-        // The vertex extreme along d is where the edges turn past d.perp().
-        let key = dir.perp();
-        (value(self.extreme_index(-key)), value(self.extreme_index(key)))
+        // The vertex extreme along d is where the edges turn past d.perp(), a quarter turn
+        // (1 in diamond angle) on; the opposite extreme three quarters on.
+        let a = diamond_angle(dir);
+        (value(self.extreme_index(a + 3.0)), value(self.extreme_index(a + 1.0)))
     }
 
     /// The ranges along `dir` and along `dir.perp()`, a quarter turn counter-clockwise: both
     /// support distances of a shape. A box answers in closed form, equal to its corners'
     /// values up to rounding; [`ConvexHull::vertex_ranges_along`] gives the corners' own.
-    #[inline]
+    #[inline(always)]
     pub fn ranges_along(&self, origin: Vec2, dir: Vec2) -> ((f64, f64), (f64, f64)) {
         match &self.box_form {
             Some(b) => b.ranges(origin, dir),
@@ -156,11 +157,11 @@ impl ConvexHull {
 
     /// As [`ConvexHull::ranges_along`], but every value is `(p - origin) . dir` of a vertex,
     /// evaluated as written: bit for bit what the definition computes on the same vertices.
-    #[inline]
+    #[inline(never)]
     pub fn vertex_ranges_along(&self, origin: Vec2, dir: Vec2) -> ((f64, f64), (f64, f64)) {
         let perp = dir.perp();
         if !self.edge_angle.is_empty() {
-            return (self.range_along(origin, dir), self.range_along(origin, perp));
+            return self.searched_ranges(origin, dir);
         }
         let mut r = ((f64::INFINITY, f64::NEG_INFINITY), (f64::INFINITY, f64::NEG_INFINITY));
         for &p in &self.vertices {
@@ -171,18 +172,37 @@ impl ConvexHull {
         r
     }
 
-    /// The vertex between the last edge whose direction comes before `key` and the first one
-    /// after it (the vertex extreme along `-key.perp()`).
+    /// [`ConvexHull::vertex_ranges_along`] on a large hull, by four searches. Kept out of line
+    /// so that the small-hull and box paths stay small enough to inline.
+    #[inline(never)]
+    fn searched_ranges(&self, origin: Vec2, dir: Vec2) -> ((f64, f64), (f64, f64)) {
+        let perp = dir.perp();
+        // One diamond angle serves all four searches: the keys are a quarter turn apart (the
+        // turn of `perp` is exact in diamond angle up to one rounding).
+        let a = diamond_angle(dir);
+        let value = |i: usize, d: Vec2| (self.vertices[i] - origin).dot(d);
+        let along =
+            (value(self.extreme_index(a + 3.0), dir), value(self.extreme_index(a + 1.0), dir));
+        let across = (value(self.extreme_index(a), perp), value(self.extreme_index(a + 2.0), perp));
+        (along, across)
+    }
+
+    /// The vertex between the last edge whose direction comes before the diamond angle `key`
+    /// and the first one after it (the vertex extreme along the direction a quarter turn
+    /// before `key`).
     ///
     /// Rounding in the edge angles can only put the answer one vertex off when the edge
     /// between the two is parallel to `key` to rounding, and then both project to the same
     /// value to rounding (about 1e-16 of the shape's size): no guard is needed.
     #[inline]
-    fn extreme_index(&self, key: Vec2) -> usize {
+    fn extreme_index(&self, key: f64) -> usize {
         let n = self.edge_angle.len();
         let first = self.edge_angle[0];
-        // The first edge's angle is in [0, 4) (it is the unwrapped start), so one step wraps.
-        let mut offset = diamond_angle(key) - first;
+        // `key` is in [0, 7) and the first edge's angle in [0, 4) (it is the unwrapped start).
+        let mut offset = key - first;
+        while offset >= TURN {
+            offset -= TURN;
+        }
         if offset < 0.0 {
             offset += TURN;
         }

@@ -4,7 +4,7 @@
 //!
 //! Run: `cargo bench -p egolab-metrics --bench metrics`; figures go to reports/perf.md.
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use egolab_geom::{Box2, ConvexHull, Polygon, Pose2, Region, RigidMotion, StarPolygon, Vec2, iou};
 use egolab_metrics::{
     Config, Detection, DetectionShape, Ego, EgoAxes, Evaluation, Frame, GroundTruth, Sde,
@@ -26,28 +26,58 @@ fn star(rng: &mut SplitMix, center: Pose2) -> Polygon {
     star_with(rng, center, 0.2)
 }
 
+/// SDE@t over many (object, t) cases per iteration, as an evaluation meets them: each case
+/// has its own pair of shapes and its own view of the ego (computed once per (object, t), as
+/// the evaluation shares it between a ground truth and its detections). Reported per pair.
 fn sde_at(c: &mut Criterion) {
+    const CASES: usize = 256;
     let mut rng = SplitMix(7);
-    let object = Pose2::new(12.0, 3.0, 0.2);
-    let gt_box = Box2::new(object.position, 4.6, 1.9, object.theta).unwrap();
-    let pred_box = Box2::new(Vec2::new(12.1, 2.9), 4.8, 2.0, 0.22).unwrap();
-    let (gt_hull, pred_hull) = (ConvexHull::of_box(&gt_box), ConvexHull::of_box(&pred_box));
-    let gt_star = ConvexHull::new(star(&mut rng, object).vertices());
-    let pred_star = ConvexHull::new(star(&mut rng, Pose2::new(12.1, 2.9, 0.22)).vertices());
-    // The object turns and moves over 5 s; the ego drives on. One view per (object, t).
-    let motion = RigidMotion::between(object, Pose2::new(30.0, 9.0, 0.6));
-    let axes = EgoAxes::seen_through(Pose2::new(25.0, 1.0, 0.1), &motion);
+    let mut boxes = Vec::new();
+    let mut stars = Vec::new();
+    let mut views = Vec::new();
+    for _ in 0..CASES {
+        let object =
+            Pose2::new(rng.range(-30.0, 30.0), rng.range(-30.0, 30.0), rng.range(-3.0, 3.0));
+        let (l, w) = (rng.range(3.5, 5.5), rng.range(1.6, 2.2));
+        let gt_box = Box2::new(object.position, l, w, object.theta).unwrap();
+        let off = Vec2::new(rng.range(-0.3, 0.3), rng.range(-0.3, 0.3));
+        let pred_box =
+            Box2::new(object.position + off, l * 1.05, w * 1.05, object.theta + 0.02).unwrap();
+        boxes.push((ConvexHull::of_box(&gt_box), ConvexHull::of_box(&pred_box)));
+        let pred_pose = Pose2 { position: object.position + off, theta: object.theta + 0.02 };
+        stars.push((
+            ConvexHull::new(star(&mut rng, object).vertices()),
+            ConvexHull::new(star(&mut rng, pred_pose).vertices()),
+        ));
+        // The object turns and moves over a few seconds; the ego drives on.
+        let later = Pose2::new(
+            object.position.x + rng.range(-20.0, 20.0),
+            object.position.y + rng.range(-5.0, 5.0),
+            object.theta + rng.range(-0.5, 0.5),
+        );
+        let motion = RigidMotion::between(object, later);
+        views.push(EgoAxes::seen_through(
+            Pose2::new(rng.range(0.0, 30.0), rng.range(-2.0, 2.0), rng.range(-0.2, 0.2)),
+            &motion,
+        ));
+    }
     let sde = |gt: &ConvexHull, pred: &ConvexHull, axes: &EgoAxes| {
         let (g, p) = (support_distances(gt, axes), support_distances(pred, axes));
         Sde { lat: g.lat - p.lat, lon: g.lon - p.lon }.value()
     };
     let mut group = c.benchmark_group("sde_at");
-    group.bench_function("box_pair", |b| {
-        b.iter(|| sde(black_box(&gt_hull), black_box(&pred_hull), black_box(&axes)))
-    });
-    group.bench_function("star256_pair", |b| {
-        b.iter(|| sde(black_box(&gt_star), black_box(&pred_star), black_box(&axes)))
-    });
+    group.throughput(Throughput::Elements(CASES as u64));
+    for (name, pairs) in [("box_pair", &boxes), ("star256_pair", &stars)] {
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                let mut total = 0.0;
+                for ((gt, pred), axes) in black_box(pairs).iter().zip(black_box(&views)) {
+                    total += sde(gt, pred, axes);
+                }
+                total
+            })
+        });
+    }
     group.finish();
 }
 
