@@ -65,6 +65,15 @@ fn sde_at(c: &mut Criterion) {
         let (g, p) = (support_distances(gt, axes), support_distances(pred, axes));
         Sde { lat: g.lat - p.lat, lon: g.lon - p.lon }.value()
     };
+    // One pair repeated: everything in cache, the cost of the arithmetic alone.
+    let mut group = c.benchmark_group("sde_at_one_pair");
+    for (name, pairs) in [("box_pair", &boxes), ("star256_pair", &stars)] {
+        let ((gt, pred), axes) = (&pairs[0], &views[0]);
+        group.bench_function(name, |b| {
+            b.iter(|| sde(black_box(gt), black_box(pred), black_box(axes)))
+        });
+    }
+    group.finish();
     let mut group = c.benchmark_group("sde_at");
     group.throughput(Throughput::Elements(CASES as u64));
     for (name, pairs) in [("box_pair", &boxes), ("star256_pair", &stars)] {
