@@ -115,14 +115,16 @@ pub struct SupportDistances {
 #[inline]
 pub fn support_distances(hull: &ConvexHull, axes: &EgoAxes) -> SupportDistances {
     // lat is lon turned a quarter counter-clockwise (v = perp(u)), as ranges_along takes it.
-    let ((lon_lo, lon_hi), (lat_lo, lat_hi)) = if axes.moved {
-        hull.ranges_along(axes.origin, axes.lon)
-    } else {
-        hull.vertex_ranges_along(axes.origin, axes.lon)
-    };
-    SupportDistances {
+    // Each branch finishes its own distances: joining the two branches' ranges instead made
+    // the compiler pass them through the stack and stall on reloading them (perf annotate).
+    let of = |((lon_lo, lon_hi), (lat_lo, lat_hi)): ((f64, f64), (f64, f64))| SupportDistances {
         lat: support_distance_of_range(lat_lo, lat_hi),
         lon: support_distance_of_range(lon_lo, lon_hi),
+    };
+    if axes.moved {
+        of(hull.ranges_along(axes.origin, axes.lon))
+    } else {
+        of(hull.vertex_ranges_along(axes.origin, axes.lon))
     }
 }
 
