@@ -131,31 +131,35 @@ impl<'a> Cursor<'a> {
     }
 }
 
-/// The keys an object has had so far: a repeat sends the frame to the general path.
-#[derive(Default)]
-struct Seen(u32);
-
-impl Seen {
-    fn first(&mut self, bit: u32) -> Option<()> {
-        (self.0 & bit == 0).then(|| self.0 |= bit)
-    }
-
-    fn has(&self, bits: u32) -> bool {
-        self.0 & bits == bits
-    }
+/// Calls `field` with the index in `keys` of each key of an object, which `field` reads the
+/// value of; an unknown or repeated key gives up. Returns which keys were seen, as bits.
+fn fields<'a>(
+    c: &mut Cursor<'a>,
+    keys: &[&str],
+    mut field: impl FnMut(&mut Cursor<'a>, usize) -> Option<()>,
+) -> Option<u32> {
+    let mut seen = 0u32;
+    c.object(|c, key| {
+        let slot = keys.iter().position(|k| *k == key)?;
+        if seen & (1 << slot) != 0 {
+            return None;
+        }
+        seen |= 1 << slot;
+        field(c, slot)
+    })?;
+    Some(seen)
 }
 
 /// An object of exactly the numeric fields `keys` (each once, any order); the `bool` says
 /// whether the field must be >= 0. The values come back in the order of `keys`.
 fn numbers<const N: usize>(c: &mut Cursor<'_>, keys: [(&str, bool); N]) -> Option<[f64; N]> {
-    let (mut seen, mut values) = (Seen::default(), [0.0; N]);
-    c.object(|c, key| {
-        let slot = keys.iter().position(|(k, _)| *k == key)?;
-        seen.first(1 << slot)?;
+    let names = keys.map(|(k, _)| k);
+    let mut values = [0.0; N];
+    let seen = fields(c, &names, |c, slot| {
         values[slot] = if keys[slot].1 { c.non_negative()? } else { c.number()? };
         Some(())
     })?;
-    seen.has((1 << N) - 1).then_some(values)
+    (seen == (1 << N) - 1).then_some(values)
 }
 
 fn pose(c: &mut Cursor<'_>) -> Option<TimedPose> {
@@ -180,47 +184,28 @@ fn bbox(c: &mut Cursor<'_>) -> Option<Box2> {
 
 fn boundary(c: &mut Cursor<'_>) -> Option<Boundary> {
     let mut found: Option<Boundary> = None;
-    c.object(|c, key| {
-        if found.is_some() {
-            return None;
-        }
+    let seen = fields(c, &["polygon", "points"], |c, slot| {
         let points = c.points()?;
-        found = Some(match key {
-            "polygon" => Boundary::Polygon(Polygon::new(&points).ok()?),
-            "points" => Boundary::Points(PointSet::new(points).ok()?),
-            _ => return None,
+        found = Some(if slot == 0 {
+            Boundary::Polygon(Polygon::new(&points).ok()?)
+        } else {
+            Boundary::Points(PointSet::new(points).ok()?)
         });
         Some(())
     })?;
-    found
+    // Exactly one of the two.
+    if seen.count_ones() == 1 { found } else { None }
 }
 
 fn ground_truth(c: &mut Cursor<'_>) -> Option<GroundTruth> {
-    let mut seen = Seen::default();
     let (mut id, mut class, mut b, mut shape, mut gt_poses) = (None, None, None, None, Vec::new());
-    c.object(|c, key| {
-        match key {
-            "id" => {
-                seen.first(1)?;
-                id = Some(c.plain_str()?.to_owned());
-            }
-            "box" => {
-                seen.first(2)?;
-                b = Some(bbox(c)?);
-            }
-            "boundary" => {
-                seen.first(4)?;
-                shape = Some(boundary(c)?);
-            }
-            "poses" => {
-                seen.first(8)?;
-                gt_poses = poses(c)?;
-            }
-            "class" => {
-                seen.first(16)?;
-                class = Some(c.plain_str()?.to_owned());
-            }
-            _ => return None,
+    fields(c, &["id", "box", "boundary", "poses", "class"], |c, slot| {
+        match slot {
+            0 => id = Some(c.plain_str()?.to_owned()),
+            1 => b = Some(bbox(c)?),
+            2 => shape = Some(boundary(c)?),
+            3 => gt_poses = poses(c)?,
+            _ => class = Some(c.plain_str()?.to_owned()),
         }
         Some(())
     })?;
@@ -229,31 +214,14 @@ fn ground_truth(c: &mut Cursor<'_>) -> Option<GroundTruth> {
 
 /// A detection and the id of the ground truth it names, if any.
 fn detection<'a>(c: &mut Cursor<'a>) -> Option<(Detection, Option<&'a str>)> {
-    let mut seen = Seen::default();
     let (mut score, mut b, mut shape, mut object_id, mut class) = (None, None, None, None, None);
-    c.object(|c, key| {
-        match key {
-            "score" => {
-                seen.first(1)?;
-                score = Some(c.number().filter(|s| (0.0..=1.0).contains(s))?);
-            }
-            "box" => {
-                seen.first(2)?;
-                b = Some(bbox(c)?);
-            }
-            "boundary" => {
-                seen.first(4)?;
-                shape = Some(boundary(c)?);
-            }
-            "object_id" => {
-                seen.first(8)?;
-                object_id = Some(c.plain_str()?);
-            }
-            "class" => {
-                seen.first(16)?;
-                class = Some(c.plain_str()?.to_owned());
-            }
-            _ => return None,
+    fields(c, &["score", "box", "boundary", "object_id", "class"], |c, slot| {
+        match slot {
+            0 => score = Some(c.number().filter(|s| (0.0..=1.0).contains(s))?),
+            1 => b = Some(bbox(c)?),
+            2 => shape = Some(boundary(c)?),
+            3 => object_id = Some(c.plain_str()?),
+            _ => class = Some(c.plain_str()?.to_owned()),
         }
         Some(())
     })?;
@@ -267,59 +235,37 @@ fn detection<'a>(c: &mut Cursor<'a>) -> Option<(Detection, Option<&'a str>)> {
 }
 
 fn ego(c: &mut Cursor<'_>) -> Option<Ego> {
-    let mut seen = Seen::default();
     let (mut length, mut width, mut ego_poses) = (0.0, 0.0, Vec::new());
-    c.object(|c, key| {
-        match key {
-            "length" => {
-                seen.first(1)?;
-                length = c.non_negative()?;
-            }
-            "width" => {
-                seen.first(2)?;
-                width = c.non_negative()?;
-            }
-            "poses" => {
-                seen.first(4)?;
-                ego_poses = poses(c)?;
-            }
-            _ => return None,
+    let seen = fields(c, &["length", "width", "poses"], |c, slot| {
+        match slot {
+            0 => length = c.non_negative()?,
+            1 => width = c.non_negative()?,
+            _ => ego_poses = poses(c)?,
         }
         Some(())
     })?;
-    seen.has(0b111).then_some(Ego { length_m: length, width_m: width, poses: ego_poses })
+    (seen == 0b111).then_some(Ego { length_m: length, width_m: width, poses: ego_poses })
 }
 
 fn frame(c: &mut Cursor<'_>) -> Option<Frame> {
-    let mut seen = Seen::default();
     let (mut id, mut the_ego, mut gts, mut dets) = (None, None, Vec::new(), Vec::new());
-    c.object(|c, key| {
-        match key {
-            "id" => {
-                seen.first(1)?;
-                id = Some(c.plain_str()?.to_owned());
-            }
-            "ego" => {
-                seen.first(2)?;
-                the_ego = Some(ego(c)?);
-            }
-            "ground_truth" => {
-                seen.first(4)?;
-                c.array(|c| {
-                    gts.push(ground_truth(c)?);
-                    Some(())
-                })?;
-            }
-            "detections" => {
-                seen.first(8)?;
-                c.array(|c| {
-                    dets.push(detection(c)?);
-                    Some(())
-                })?;
-            }
-            _ => return None,
+    fields(c, &["id", "ego", "ground_truth", "detections"], |c, slot| match slot {
+        0 => {
+            id = Some(c.plain_str()?.to_owned());
+            Some(())
         }
-        Some(())
+        1 => {
+            the_ego = Some(ego(c)?);
+            Some(())
+        }
+        2 => c.array(|c| {
+            gts.push(ground_truth(c)?);
+            Some(())
+        }),
+        _ => c.array(|c| {
+            dets.push(detection(c)?);
+            Some(())
+        }),
     })?;
     let detections = dets
         .into_iter()
