@@ -155,17 +155,30 @@ fn compare(path: &str, ours: &Value, theirs: &Value, failures: &mut Vec<String>)
     }
 }
 
-#[test]
-fn eval_agrees_with_an_independent_implementation() {
-    let dir = scratch("oracle");
+/// Runs both implementations on `seeds` with the settings given as flags to egolab and as
+/// JSON to the reference; returns how many pairs were compared.
+fn agree(
+    name: &str,
+    seeds: std::ops::RangeInclusive<u64>,
+    flags: &[&str],
+    settings: &Value,
+) -> usize {
+    let dir = scratch(name);
     let script = root().join("tests/oracles/metrics_reference.py");
     let mut checked = 0;
-    for seed in 1..=10u64 {
+    for seed in seeds {
         let file = dir.join(format!("frames-{seed}.json"));
         std::fs::write(&file, serde_json::to_string(&frames_file(seed, 40)).unwrap()).unwrap();
-        let ours = egolab(&dir, &["eval", file.to_str().unwrap(), "--json"]);
+        let mut args = vec!["eval", file.to_str().unwrap(), "--json"];
+        args.extend_from_slice(flags);
+        let ours = egolab(&dir, &args);
         assert!(ours.status.success(), "{}", String::from_utf8_lossy(&ours.stderr));
-        let theirs = Command::new(python()).arg(&script).arg(&file).output().unwrap();
+        let theirs = Command::new(python())
+            .arg(&script)
+            .arg(&file)
+            .arg(settings.to_string())
+            .output()
+            .unwrap();
         assert!(
             theirs.status.success(),
             "reference failed: {}",
@@ -177,11 +190,43 @@ fn eval_agrees_with_an_independent_implementation() {
         compare("", &ours, &theirs, &mut failures);
         assert!(
             failures.is_empty(),
-            "seed {seed}: {} differences, first: {:#?}",
+            "{name}, seed {seed}: {} differences, first: {:#?}",
             failures.len(),
             &failures[..failures.len().min(10)]
         );
         checked += ours["pairs"].as_array().unwrap().len();
     }
+    checked
+}
+
+#[test]
+fn eval_agrees_with_an_independent_implementation() {
+    let checked = agree("oracle", 1..=10, &[], &json!({}));
     assert!(checked > 500, "only {checked} pairs compared");
+}
+
+#[test]
+fn eval_agrees_with_an_independent_implementation_under_other_settings() {
+    let flags = [
+        "--delta",
+        "0.35",
+        "--beta",
+        "2",
+        "--gate",
+        "2.5",
+        "--dmin",
+        "2",
+        "--iou-thr",
+        "0.5",
+        "--ego-scale",
+        "0.3",
+    ];
+    let settings = json!({"delta": 0.35, "beta": 2.0, "gate": 2.5, "dmin": 2.0, "iou_thr": 0.5, "ego_scale": 0.3});
+    agree("oracle-settings", 11..=14, &flags, &settings);
+    agree(
+        "oracle-box",
+        15..=17,
+        &["--iou-region", "box", "--interp", "101"],
+        &json!({"iou_region": "box", "interp": "101"}),
+    );
 }

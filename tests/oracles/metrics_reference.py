@@ -3,7 +3,9 @@ tests/metrics_oracle.rs: reads an egolab.frames/1 file, writes egolab.metrics/1.
 
 It is deliberately naive (every vertex scanned, every shape moved point by point, shapely for
 areas and intersection tests), so that it shares no code or shortcut with the Rust crates.
-Usage: python metrics_reference.py FRAMES.json > METRICS.json
+Usage: python metrics_reference.py FRAMES.json [SETTINGS_JSON] > METRICS.json, where the
+optional settings are {"delta", "beta", "gate", "dmin", "iou_thr", "ego_scale", "iou_region",
+"interp"} (any subset; the defaults are metrics.md's).
 """
 import json
 import math
@@ -11,7 +13,15 @@ import sys
 
 from shapely.geometry import MultiPoint, Point, Polygon
 
-DELTA, BETA, GATE, DMIN, IOU_THR, EGO_SCALE = 0.2, 3.0, 3.0, 1.0, 0.7, 0.8
+SETTINGS = json.loads(sys.argv[2]) if len(sys.argv) > 2 else {}
+DELTA = SETTINGS.get("delta", 0.2)
+BETA = SETTINGS.get("beta", 3.0)
+GATE = SETTINGS.get("gate", 3.0)
+DMIN = SETTINGS.get("dmin", 1.0)
+IOU_THR = SETTINGS.get("iou_thr", 0.7)
+EGO_SCALE = SETTINGS.get("ego_scale", 0.8)
+IOU_REGION = SETTINGS.get("iou_region", "boundary")
+INTERP = SETTINGS.get("interp", "all-point")
 BUCKETS = [(0.0, 5.0), (5.0, 10.0), (10.0, 20.0), (20.0, 40.0)]
 
 
@@ -33,7 +43,10 @@ def shape_points(obj):
 
 
 def region(obj, is_gt):
-    """Rule 2: polygon else box; a detection with only points has none."""
+    """Rule 2: polygon else box; a detection with only points has none. Rule 16: with
+    iou_region = box, boxes wherever there is one."""
+    if IOU_REGION == "box" and "box" in obj:
+        return MultiPoint(corners(obj["box"])).convex_hull
     b = obj.get("boundary")
     if b is not None and "polygon" in b:
         return Polygon(b["polygon"])
@@ -140,6 +153,12 @@ def ap_of(entries, gt_weights, beta):
         best = max(best, p)
         env.append((r, best))
     env.reverse()
+    if INTERP == "101":
+        total = 0.0
+        for i in range(101):
+            r = i / 100
+            total += max([p for rr, p in curve if rr >= r], default=0.0)
+        return total / 101
     area, prev = 0.0, 0.0
     for r, p in env:
         area += (r - prev) * p
@@ -313,7 +332,8 @@ def main():
     pooled = [c for t in times for c in col[t]["cases"]]
     out = {
         "format": "egolab.metrics/1",
-        "config": {"delta": DELTA, "beta": BETA, "gate": GATE, "dmin": DMIN, "iou_thr": IOU_THR, "ego_scale": EGO_SCALE},
+        "config": dict({"delta": DELTA, "beta": BETA, "gate": GATE, "dmin": DMIN, "iou_thr": IOU_THR, "ego_scale": EGO_SCALE},
+                       **({"iou_region": "box"} if IOU_REGION == "box" else {}), **({"interp": "101"} if INTERP == "101" else {})),
         "pairs": pairs_out,
         "ap": {
             "sde_ap": zero[0], "sde_apd": zero[1], "iou_ap": iou_r[0], "iou_apd": iou_r[1],
