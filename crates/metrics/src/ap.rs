@@ -12,6 +12,11 @@ pub enum Interp {
     #[default]
     AllPoint,
     /// The mean over r = 0, 0.01, ..., 1 of the best precision at recall >= r.
+    ///
+    /// # Choices
+    /// The levels are computed as `i / 100`, the doubles nearest to the decimals the spec
+    /// writes, not as `0.01 * i` (COCO's `linspace`), which differ in the last bit for some
+    /// `i`: a recall of exactly 7/100 reaches the level 0.07 here.
     Point101,
 }
 
