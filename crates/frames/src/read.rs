@@ -124,10 +124,12 @@ where
         let (run, top) = splitter
             .join()
             .map_err(|_| FramesError::Io(std::io::Error::other("the frames splitter panicked")))?;
-        run?;
+        // A broken frame lies before wherever the splitter stopped, so its error comes first,
+        // as when reading on one thread.
         if let Some(e) = fatal {
             return Err(e);
         }
+        run?;
         for item in top {
             file.top_level(item);
         }
@@ -527,5 +529,67 @@ mod tests {
         ] {
             assert!(fast::parse_frame(text.as_bytes()).is_none(), "{text}");
         }
+    }
+}
+
+#[cfg(test)]
+mod robustness {
+    use super::*;
+
+    /// Bytes of a valid file, mutated at random (deleted, duplicated, replaced by JSON's own
+    /// punctuation or digits), must give a result or an error, never a panic, on one thread or
+    /// several; and a file that still reads must read the same on both.
+    #[test]
+    fn mutated_files_never_panic() {
+        let example =
+            std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/frames.json"))
+                .unwrap();
+        let alphabet = b"{}[]\",:0123456789.-eE tfnul\\x";
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = |bound: usize| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state % bound as u64) as usize
+        };
+        let (mut ok, mut failed) = (0, 0);
+        for _ in 0..2000 {
+            let mut bytes = example.clone();
+            for _ in 0..1 + next(4) {
+                let at = next(bytes.len());
+                match next(3) {
+                    0 => {
+                        bytes.remove(at);
+                    }
+                    1 => bytes.insert(at, bytes[at]),
+                    _ => bytes[at] = alphabet[next(alphabet.len())],
+                }
+            }
+            let one = read_frames(bytes.as_slice(), drop);
+            let two = read_frames_with(bytes.as_slice(), 3, |f| f, drop);
+            match (&one, &two) {
+                (Ok(a), Ok(b)) => {
+                    assert_eq!(a, b);
+                    ok += 1;
+                }
+                (Err(a), Err(b)) => {
+                    assert_eq!(a.to_string(), b.to_string());
+                    failed += 1;
+                }
+                _ => panic!("one thread and three disagree: {one:?} vs {two:?}"),
+            }
+        }
+        // Both outcomes must occur, or the mutations test nothing.
+        assert!(ok > 30 && failed > 700, "{ok} read, {failed} rejected");
+    }
+
+    #[test]
+    fn deep_nesting_is_an_error_not_a_stack_overflow() {
+        let deep = format!(
+            r#"{{"format": "egolab.frames/1", "frames": [{}{}]}}"#,
+            "[".repeat(100_000),
+            "]".repeat(100_000)
+        );
+        assert!(matches!(read_frames(deep.as_bytes(), drop), Err(FramesError::Syntax { .. })));
     }
 }

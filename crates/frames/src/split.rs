@@ -5,8 +5,10 @@ use crate::error::FramesError;
 use crate::json::{self, SyntaxError};
 use std::io::Read;
 
-/// How much is read from the input at a time.
+/// How much is read from the input at a time, at most; the buffer starts at `FIRST_CHUNK`
+/// and doubles, so that a small input costs a small buffer.
 const CHUNK: usize = 4 << 20;
+const FIRST_CHUNK: usize = 64 << 10;
 
 /// One top-level value's bytes with the position of its first byte.
 pub(crate) struct Located {
@@ -74,8 +76,9 @@ impl<R: Read> Splitter<R> {
             self.end -= self.start;
             self.start = 0;
         }
-        if self.buf.len() < self.end + CHUNK {
-            self.buf.resize(self.end + CHUNK, 0);
+        let room = self.buf.len().clamp(FIRST_CHUNK, CHUNK);
+        if self.buf.len() < self.end + room {
+            self.buf.resize(self.end + room, 0);
         }
         let n = loop {
             match self.input.read(&mut self.buf[self.end..]) {
