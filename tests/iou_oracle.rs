@@ -50,6 +50,24 @@ fn random_star(rng: &mut SplitMix, near: Vec2, n: usize, spread: f64) -> Shape {
     Shape::Polygon(star.to_polygon().unwrap())
 }
 
+/// Two 256-vertex stars as a good detection and its truth: centres 0.1 m apart, sizes and
+/// headings close, radii off by 5%.
+fn detection_like_stars(rng: &mut SplitMix, near: Vec2) -> (Shape, Shape) {
+    let (scale, theta) = (rng.range(1.0, 3.0), rng.range(-4.0, 4.0));
+    let mut one = |c: Vec2, scale: f64, theta: f64| {
+        let radii = (0..256).map(|_| rng.range(0.95, 1.05)).collect();
+        Shape::Polygon(
+            StarPolygon::new(Pose2 { position: c, theta }, scale, radii)
+                .unwrap()
+                .to_polygon()
+                .unwrap(),
+        )
+    };
+    let truth = one(near, scale, theta);
+    let offset = Vec2::new(0.07, -0.07);
+    (truth, one(near + offset, scale * 1.03, theta + 0.02))
+}
+
 /// A comb: a base with 2 to 5 teeth of random widths, turned and placed at random.
 fn random_comb(rng: &mut SplitMix, near: Vec2) -> Shape {
     let teeth = 2 + (rng.next() * 4.0) as usize;
@@ -84,15 +102,19 @@ fn random_comb(rng: &mut SplitMix, near: Vec2) -> Shape {
 fn cases() -> Vec<(Shape, Shape)> {
     let mut rng = SplitMix(20211206);
     let mut cases = Vec::new();
-    for i in 0..1200 {
+    for i in 0..1400 {
         let near = Vec2::new(rng.range(-50.0, 50.0), rng.range(-50.0, 50.0));
-        let pair = match i % 6 {
+        let pair = match i % 7 {
+            // A good star-polygon detection of a star-polygon truth: both star-shaped about
+            // one point, the angular sweep's case.
+            6 => detection_like_stars(&mut rng, near),
             0 => (random_box(&mut rng, near), random_box(&mut rng, near)),
             1 => (random_star(&mut rng, near, 256, 0.3), random_box(&mut rng, near)),
             2 => (random_star(&mut rng, near, 256, 0.3), random_star(&mut rng, near, 256, 0.3)),
             3 => (random_star(&mut rng, near, 24, 0.7), random_star(&mut rng, near, 40, 0.7)),
             4 => (random_comb(&mut rng, near), random_comb(&mut rng, near)),
-            _ => (random_comb(&mut rng, near), random_star(&mut rng, near, 256, 0.5)),
+            5 => (random_comb(&mut rng, near), random_star(&mut rng, near, 256, 0.5)),
+            _ => unreachable!("i % 7 < 7"),
         };
         cases.push(pair);
     }
