@@ -151,6 +151,7 @@ impl Evaluation {
                     .expect("ego sizes are checked by Frame::new")
                     .scaled(config.ego_scale),
             );
+            let ego_reach = EgoReach::new(ego.length_m, ego.width_m, config.ego_scale);
             let alive: Vec<usize> = (0..pf.gts.len()).filter(|&g| at.gt[g].is_some()).collect();
             let slot = self.by_time.entry(TimeKey::of(timed.t_s)).or_default();
             let outcomes = at.greedy(&pf.by_score, &alive, Criterion::Sde, &ious);
@@ -164,10 +165,12 @@ impl Evaluation {
                     det.shape.support_distances(&gt_at.axes)
                 };
                 let sde = Sde { lat: gt_at.sd.lat - pred_sd.lat, lon: gt_at.sd.lon - pred_sd.lon };
-                let gt_collision = *gt_at
-                    .collision
-                    .get_or_init(|| pf.gts[pair.gt_idx].shape.collides(&gt_at.motion, &ego_box));
-                let pred_collision = det.shape.collides(&gt_at.motion, &ego_box);
+                let gt_collision = *gt_at.collision.get_or_init(|| {
+                    !ego_reach.separates(&gt_at.sd)
+                        && pf.gts[pair.gt_idx].shape.collides(&gt_at.motion, &ego_box)
+                });
+                let pred_collision =
+                    !ego_reach.separates(&pred_sd) && det.shape.collides(&gt_at.motion, &ego_box);
                 slot.collision.add(
                     CollisionCase::of(gt_collision, pred_collision),
                     pair.iou,
@@ -345,6 +348,32 @@ impl Evaluation {
             by_class,
             sde_summary: SdeSummary::of(&self.pair_sde),
         }
+    }
+}
+
+/// The half extents of the scaled ego box along the ego's own axes, for a cheap collision
+/// rejection: a shape whose support distance to the lateral line exceeds the half-width (or
+/// to the longitudinal line the half-length) lies wholly beside (or ahead of or behind) the
+/// box. The support distances are already known for every pair and time.
+struct EgoReach {
+    half_length: f64,
+    half_width: f64,
+}
+
+impl EgoReach {
+    fn new(length_m: f64, width_m: f64, ego_scale: f64) -> EgoReach {
+        EgoReach {
+            half_length: 0.5 * length_m * (1.0 + ego_scale),
+            half_width: 0.5 * width_m * (1.0 + ego_scale),
+        }
+    }
+
+    /// Whether the shape with support distances `sd` certainly misses the box. The margin
+    /// (1e-9 relative) dwarfs the rounding between the support distances and the exact
+    /// collision test, so a touching shape is always left to the exact test.
+    fn separates(&self, sd: &SupportDistances) -> bool {
+        let beyond = |d: f64, half: f64| d > half * (1.0 + 1e-9) + 1e-9;
+        beyond(sd.lon, self.half_length) || beyond(sd.lat, self.half_width)
     }
 }
 
