@@ -45,7 +45,7 @@ impl Polygon {
             return Err(GeomError::TooFewVertices { distinct: ring.len() });
         }
         let a = ring[0].1;
-        let far = ring.iter().map(|&(_, p)| p).find(|&p| p != a).unwrap();
+        let far = ring[1].1; // Consecutive repeats are gone, so it differs from `a`.
         if ring.iter().all(|&(_, p)| orient(a, far, p) == Ordering::Equal) {
             return Err(GeomError::Collinear);
         }
