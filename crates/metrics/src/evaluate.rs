@@ -144,6 +144,7 @@ impl Evaluation {
             })
             .collect();
         let ego = frame.ego();
+        let ego_reach = EgoReach::new(ego.length_m, ego.width_m, config.ego_scale);
         for (k, timed) in ego.poses.iter().enumerate() {
             let at = TimeView::new(&pf, k, timed.pose, &config);
             let ego_box = SolidBox::new(
@@ -151,7 +152,6 @@ impl Evaluation {
                     .expect("ego sizes are checked by Frame::new")
                     .scaled(config.ego_scale),
             );
-            let ego_reach = EgoReach::new(ego.length_m, ego.width_m, config.ego_scale);
             let alive: Vec<usize> = (0..pf.gts.len()).filter(|&g| at.gt[g].is_some()).collect();
             let slot = self.by_time.entry(TimeKey::of(timed.t_s)).or_default();
             let outcomes = at.greedy(&pf.by_score, &alive, Criterion::Sde, &ious);
