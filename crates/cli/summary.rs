@@ -88,30 +88,14 @@ pub fn render(path: &Path, r: &Report, n_pairs: usize) -> String {
     let c = &r.sde_summary;
     let _ = writeln!(s, "\nSDE of known pairs at t = 0 ({} pairs)", c.n);
     let _ = writeln!(s, "{:<8} {:>12} {:>12} {:>10}", "part", "mean", "median", "is max");
-    let _ = writeln!(
-        s,
-        "{:<8} {:>12} {:>12} {:>10}",
-        "SDE",
-        metres(c.sde_mean),
-        metres(c.sde_median),
-        ""
-    );
-    let _ = writeln!(
-        s,
-        "{:<8} {:>12} {:>12} {:>10}",
-        "|lat|",
-        metres(c.lat_mean),
-        metres(c.lat_median),
-        share(c.lat_max, c.n)
-    );
-    let _ = writeln!(
-        s,
-        "{:<8} {:>12} {:>12} {:>10}",
-        "|lon|",
-        metres(c.lon_mean),
-        metres(c.lon_median),
-        share(c.lon_max, c.n)
-    );
+    let rows = [
+        ("SDE", c.sde_mean, c.sde_median, String::new()),
+        ("|lat|", c.lat_mean, c.lat_median, share(c.lat_max, c.n)),
+        ("|lon|", c.lon_mean, c.lon_median, share(c.lon_max, c.n)),
+    ];
+    for (part, mean, median, is_max) in rows {
+        let _ = writeln!(s, "{part:<8} {:>12} {:>12} {is_max:>10}", metres(mean), metres(median));
+    }
     let _ = writeln!(s, "{:<8} {:>12} {:>12} {:>10}", "ties", "", "", share(c.ties, c.n));
     if let Some(classes) = &r.by_class {
         let _ = writeln!(s, "\nper class (t = 0)");

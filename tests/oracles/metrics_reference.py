@@ -249,25 +249,17 @@ def main():
 
             def key_sde(d, g):
                 return sde(apply(gmot[g], gt_pts[g][0]), apply(dmot(d), det_pts[d][0]), e)[2]
-            res = match(order, live, key_sde, lambda d, g, s: s < DELTA, lambda d: dcen[d], lambda g: gcen[g])
-            acc = sde_acc[t]
-            for g in live:
-                acc.g0.append(1.0)
-                acc.gb.append(weight(gcen[g], e, BETA))
-            for d, g in res:
-                w = weight(gcen[g], e, BETA) if g is not None else weight(dcen[d], e, BETA)
-                acc.entries0.append((dets[d]["score"], fi, d, g is not None, 1.0))
-                acc.entriesb.append((dets[d]["score"], fi, d, g is not None, w))
-            if k == 0:
-                def record(a, res, live_g):
-                    for g in live_g:
-                        a.g0.append(1.0)
-                        a.gb.append(weight(gcen[g], e, BETA))
-                    for d, g in res:
-                        w = weight(gcen[g], e, BETA) if g is not None else weight(dcen[d], e, BETA)
-                        a.entries0.append((dets[d]["score"], fi, d, g is not None, 1.0))
-                        a.entriesb.append((dets[d]["score"], fi, d, g is not None, w))
+            def record(a, res, live_g):
+                for g in live_g:
+                    a.g0.append(1.0)
+                    a.gb.append(weight(gcen[g], e, BETA))
+                for d, g in res:
+                    w = weight(gcen[g], e, BETA) if g is not None else weight(dcen[d], e, BETA)
+                    a.entries0.append((dets[d]["score"], fi, d, g is not None, 1.0))
+                    a.entriesb.append((dets[d]["score"], fi, d, g is not None, w))
 
+            record(sde_acc[t], match(order, live, key_sde, lambda d, g, s: s < DELTA, lambda d: dcen[d], lambda g: gcen[g]), live)
+            if k == 0:
                 def both(a_sde, a_iou, ds, gs):
                     record(a_sde, match(ds, gs, key_sde, lambda d, g, s: s < DELTA, lambda d: dcen[d], lambda g: gcen[g]), gs)
                     record(a_iou, match(ds, gs, lambda d, g: dist(dcen[d], gcen[g]),
