@@ -28,6 +28,13 @@ impl Pose2 {
     pub fn heading(self) -> Vec2 {
         Vec2::from_angle(self.theta)
     }
+
+    /// The world position of `local`, a point in this pose's frame (x forward, y left).
+    #[inline]
+    pub fn to_world(self, local: Vec2) -> Vec2 {
+        let u = self.heading();
+        self.position + u * local.x + u.perp() * local.y
+    }
 }
 
 /// The rigid motion that carries an object from pose `P_0 = (c_0, theta_0)` to

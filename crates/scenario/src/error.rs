@@ -1,0 +1,77 @@
+//! What can be wrong with a scenario file, located by line, column and field path.
+
+use std::fmt;
+use thiserror::Error;
+
+/// Where in a scenario file a problem is.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Location {
+    /// The file as the user named it.
+    pub file: String,
+    /// 1-based line.
+    pub line: usize,
+    /// 1-based column, in characters.
+    pub column: usize,
+}
+
+impl fmt::Display for Location {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}:{}:{}", self.file, self.line, self.column)
+    }
+}
+
+/// One problem with a scenario file.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Problem {
+    /// Where it is; `None` only when the file has no text to point into.
+    pub location: Option<Location>,
+    /// The field's path (`objects[2].behaviour.follow.speed`); empty for the file as a whole
+    /// or a syntax error.
+    pub field: String,
+    /// What is wrong, as a lowercase phrase.
+    pub message: String,
+}
+
+impl fmt::Display for Problem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if let Some(location) = &self.location {
+            write!(f, "{location}: ")?;
+        }
+        if !self.field.is_empty() {
+            write!(f, "{}: ", self.field)?;
+        }
+        f.write_str(&self.message)
+    }
+}
+
+/// Why a scenario could not be loaded or resolved.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum ScenarioError {
+    /// The file could not be read.
+    #[error("cannot read scenario {file}")]
+    Io {
+        /// The file as the user named it.
+        file: String,
+        /// The underlying error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The file is not valid TOML.
+    #[error("{0}")]
+    Syntax(Problem),
+    /// The file is TOML but not a valid scenario.
+    #[error("{}", .0.first().map(ToString::to_string).unwrap_or_default())]
+    Invalid(Vec<Problem>),
+}
+
+impl ScenarioError {
+    /// Every problem found (one for a syntax error, none for an IO error).
+    pub fn problems(&self) -> &[Problem] {
+        match self {
+            ScenarioError::Io { .. } => &[],
+            ScenarioError::Syntax(problem) => std::slice::from_ref(problem),
+            ScenarioError::Invalid(problems) => problems,
+        }
+    }
+}

@@ -1,0 +1,131 @@
+//! Scenario files: what a simulated run contains, written by hand in TOML.
+//!
+//! # Overview
+//! [`ScenarioFile::load`] reads a file, checks it and keeps its text; [`ScenarioFile::resolve`]
+//! turns it into a [`Scenario`] for one episode, drawing every sweep (a numeric field written
+//! as `{ min = .., max = .. }` or as a list) from a ChaCha stream keyed by the seed, the episode
+//! and the field ([`Draw`], [`draw::stream`]). Every problem is a [`Problem`] with the file,
+//! line, column and field path; later stages that find problems the file cannot show on its
+//! own (a route's lanes not meeting, a stop that cannot be made) locate them the same way with
+//! [`Source::problem_at`]. [`scenario_schema`] is the JSON Schema of the format, generated
+//! from these types. The format is documented field by field in `docs/scenario-format.md`.
+//!
+//! # Example
+//! ```
+//! use egolab_scenario::{Draw, ScenarioFile, Source};
+//! let text = r#"
+//! [road]
+//! lanes = [{ id = "main", start = { x = 0, y = 0 }, segments = [{ line = 300 }] }]
+//! [ego]
+//! vehicle = { type = "sedan" }
+//! drive = { route = ["main"], speed = { min = 10, max = 14 } }
+//! "#;
+//! let file = ScenarioFile::from_source(Source::new("demo.toml", text))?;
+//! let scenario = file.resolve(Draw::Episode { seed: 1, episode: 0 })?;
+//! assert!((10.0..=14.0).contains(&scenario.ego.drive.speed));
+//! # Ok::<(), egolab_scenario::ScenarioError>(())
+//! ```
+#![warn(missing_docs)]
+
+mod actor;
+mod de;
+pub mod draw;
+mod error;
+mod road;
+mod scenario;
+mod schema;
+mod source;
+mod validate;
+
+pub use actor::{
+    Behaviour, Drive, Ego, LaneChange, Limits, Object, Parked, SpeedChange, Stop, StopAndGo,
+    Trajectory, Vehicle, VehicleKind,
+};
+pub use draw::Draw;
+pub use error::{Location, Problem, ScenarioError};
+pub use road::{ArcSegment, Lane, Road, Segment, StartPose};
+pub use scenario::{GroundTruth, Lidar, Perception, PerceptionModel, Scenario, Timing};
+pub use schema::scenario_schema;
+pub use source::Source;
+pub use validate::whole_multiple;
+
+use std::path::Path;
+
+/// A scenario file, read and checked.
+#[derive(Clone, Debug)]
+pub struct ScenarioFile {
+    source: Source,
+    /// The scenario with every sweep at episode 0 of its own seed: its episodes and seed.
+    nominal: Scenario,
+}
+
+impl ScenarioFile {
+    /// Read and check the file at `path`.
+    pub fn load(path: &Path) -> Result<ScenarioFile, ScenarioError> {
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| ScenarioError::Io { file: name.clone(), source })?;
+        ScenarioFile::from_source(Source::new(name, text))
+    }
+
+    /// Check `source` as a scenario: its syntax, its types, and the rules of
+    /// `docs/scenario-format.md`, with every range at its minimum and at its maximum.
+    pub fn from_source(source: Source) -> Result<ScenarioFile, ScenarioError> {
+        let probe = ScenarioFile { nominal: resolve(&source, Draw::Lower)?, source };
+        probe.resolve(Draw::Upper)?;
+        let nominal = probe.resolve(Draw::Episode { seed: probe.nominal.seed, episode: 0 })?;
+        Ok(ScenarioFile { nominal, ..probe })
+    }
+
+    /// The scenario of one episode.
+    pub fn resolve(&self, draw: Draw) -> Result<Scenario, ScenarioError> {
+        resolve(&self.source, draw)
+    }
+
+    /// The file's text and name, to locate later problems.
+    pub fn source(&self) -> &Source {
+        &self.source
+    }
+
+    /// The seed the file sets (0 when it sets none).
+    pub fn seed(&self) -> u64 {
+        self.nominal.seed
+    }
+
+    /// How many episodes the file asks for.
+    pub fn episodes(&self) -> u64 {
+        self.nominal.episodes
+    }
+
+    /// The scenario's name: its `name`, else the file's stem.
+    pub fn name(&self) -> String {
+        self.nominal.name.clone().unwrap_or_else(|| {
+            Path::new(self.source.name())
+                .file_stem()
+                .map_or_else(|| "scenario".to_owned(), |stem| stem.to_string_lossy().into_owned())
+        })
+    }
+}
+
+fn resolve(source: &Source, draw: Draw) -> Result<Scenario, ScenarioError> {
+    let doc = source.document()?;
+    let scenario: Scenario = de::from_document(doc, draw).map_err(|err| {
+        let offset = err.span.map_or(0, |span| span.start);
+        ScenarioError::Invalid(vec![Problem {
+            location: Some(source.location(offset)),
+            field: err.path,
+            message: err.message,
+        }])
+    })?;
+    let problems = validate::validate(&scenario);
+    if problems.is_empty() {
+        Ok(scenario)
+    } else {
+        Err(ScenarioError::Invalid(
+            problems
+                .into_iter()
+                .map(|(field, message)| source.problem_at(&field, message))
+                .collect(),
+        ))
+    }
+}

@@ -1,0 +1,150 @@
+//! A scenario file's text, and the way from a field path or a byte span to a line and column.
+
+use crate::error::{Location, Problem, ScenarioError};
+use toml::Spanned;
+use toml::de::{DeTable, DeValue};
+
+/// A scenario file as read: its name and text. Parsing borrows from the text, so the spanned
+/// document is made on demand ([`Source::document`]); a scenario file is small.
+#[derive(Clone, Debug)]
+pub struct Source {
+    name: String,
+    text: String,
+}
+
+impl Source {
+    /// A source named `name` (shown in messages) with contents `text`.
+    pub fn new(name: impl Into<String>, text: impl Into<String>) -> Source {
+        Source { name: name.into(), text: text.into() }
+    }
+
+    /// The name shown in messages.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The file's text.
+    pub fn text(&self) -> &str {
+        &self.text
+    }
+
+    /// The parsed document, every key and value with its byte span.
+    pub(crate) fn document(&self) -> Result<Spanned<DeTable<'_>>, ScenarioError> {
+        DeTable::parse(&self.text).map_err(|err| {
+            let start = err.span().map_or(0, |span| span.start);
+            ScenarioError::Syntax(Problem {
+                location: Some(self.location(start)),
+                field: String::new(),
+                message: format!("invalid TOML: {}", err.message().trim_end()),
+            })
+        })
+    }
+
+    /// The line and column of byte `offset`.
+    pub fn location(&self, offset: usize) -> Location {
+        let offset = offset.min(self.text.len());
+        let before = &self.text[..floor_char_boundary(&self.text, offset)];
+        let line = before.matches('\n').count() + 1;
+        let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+        Location { file: self.name.clone(), line, column: before[line_start..].chars().count() + 1 }
+    }
+
+    /// A problem at `field` (a path such as `objects[2].speed`), located at the deepest part of
+    /// the path present in the file: a field left to its default is reported where its table is.
+    pub fn problem_at(&self, field: &str, message: impl Into<String>) -> Problem {
+        let offset = self.document().ok().map_or(0, |doc| span_of_path(&doc, field));
+        Problem {
+            location: Some(self.location(offset)),
+            field: field.to_owned(),
+            message: message.into(),
+        }
+    }
+}
+
+/// The start of the span of the deepest node along `path` (`a.b[2].c`).
+fn span_of_path(doc: &Spanned<DeTable<'_>>, path: &str) -> usize {
+    let mut offset = doc.span().start;
+    let mut table = Some(doc.get_ref());
+    let mut value: Option<&Spanned<DeValue<'_>>> = None;
+    for step in path_steps(path) {
+        let next = match step {
+            Step::Key(key) => {
+                let table = table.or_else(|| value.and_then(|v| v.get_ref().as_table()));
+                table.and_then(|t| t.iter().find(|(k, _)| k.get_ref() == key)).map(|(k, v)| {
+                    // A key that names a table is best shown at the key; a value at the value.
+                    if v.get_ref().is_table() { (k.span().start, v) } else { (v.span().start, v) }
+                })
+            }
+            Step::Index(idx) => value
+                .and_then(|v| v.get_ref().as_array())
+                .and_then(|items| items.iter().nth(idx))
+                .map(|v| (v.span().start, v)),
+        };
+        match next {
+            Some((start, v)) => {
+                offset = start;
+                value = Some(v);
+                table = None;
+            }
+            None => break,
+        }
+    }
+    offset
+}
+
+enum Step<'a> {
+    Key(&'a str),
+    Index(usize),
+}
+
+/// `objects[2].speed` as `Key("objects"), Index(2), Key("speed")`.
+fn path_steps(path: &str) -> impl Iterator<Item = Step<'_>> {
+    path.split('.').filter(|part| !part.is_empty()).flat_map(|part| {
+        let (key, rest) = part.split_once('[').unwrap_or((part, ""));
+        let indices = rest
+            .split('[')
+            .filter_map(|idx| idx.trim_end_matches(']').parse().ok())
+            .map(Step::Index);
+        (!key.is_empty()).then_some(Step::Key(key)).into_iter().chain(indices)
+    })
+}
+
+fn floor_char_boundary(text: &str, mut offset: usize) -> usize {
+    while !text.is_char_boundary(offset) {
+        offset -= 1;
+    }
+    offset
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const TEXT: &str =
+        "name = \"x\"\n\n[[objects]]\nid = \"a\"\n\n[[objects]]\nid = \"b\"\nspeed = 3.0\n";
+
+    #[test]
+    fn location_counts_lines_and_characters_from_one() {
+        let source = Source::new("f.toml", "a = 1\nbé = 2\n");
+        let offset = "a = 1\nbé = ".len();
+        let location = source.location(offset);
+        assert_eq!((location.line, location.column), (2, 6));
+    }
+
+    #[test]
+    fn problem_at_points_at_the_value_of_an_indexed_field() {
+        let source = Source::new("f.toml", TEXT);
+        let problem = source.problem_at("objects[1].speed", "bad");
+        let location = problem.location.unwrap();
+        // Line 8 is `speed = 3.0`; the value starts at column 9.
+        assert_eq!((location.line, location.column), (8, 9));
+    }
+
+    #[test]
+    fn problem_at_a_missing_field_points_at_its_table() {
+        let source = Source::new("f.toml", TEXT);
+        let location = source.problem_at("objects[0].speed", "bad").location.unwrap();
+        // The array of tables' first element begins after `[[objects]]` on line 3.
+        assert!(location.line == 3 || location.line == 4, "{location:?}");
+    }
+}

@@ -1,0 +1,301 @@
+//! The checks serde cannot make: signs and sizes, ids and links, consistent times.
+//!
+//! Geometry that needs the road built (a route's lanes meeting end to start, a path leaving the
+//! road, a stop that cannot be made) is checked by the simulator, which reports it with a
+//! field path the same way.
+
+use crate::actor::{Behaviour, Drive, Vehicle};
+use crate::road::Segment;
+use crate::scenario::{Scenario, Timing};
+use std::collections::{BTreeMap, BTreeSet};
+
+/// A problem at a field path.
+pub(crate) type FieldProblem = (String, String);
+
+/// Every problem found in `scenario`, in file order where it matters.
+pub(crate) fn validate(scenario: &Scenario) -> Vec<FieldProblem> {
+    let mut check = Check::default();
+    timing(&mut check, &scenario.timing);
+    let lanes = road(&mut check, scenario);
+    check.positive("lidar.range", scenario.lidar.range);
+    check.non_negative("ground_truth.box_margin", scenario.ground_truth.box_margin);
+    vehicle(&mut check, "ego.vehicle", &scenario.ego.vehicle);
+    drive(&mut check, "ego.drive", &scenario.ego.drive, &lanes);
+    let mut ids = BTreeSet::new();
+    for (idx, object) in scenario.objects.iter().enumerate() {
+        let at = format!("objects[{idx}]");
+        if !ids.insert(object.id.as_str()) {
+            check.fail(format!("{at}.id"), format!("duplicate object id {:?}", object.id));
+        }
+        vehicle(&mut check, &format!("{at}.vehicle"), &object.vehicle);
+        behaviour(&mut check, &format!("{at}.behaviour"), &object.behaviour, &lanes, scenario);
+    }
+    check.problems
+}
+
+#[derive(Default)]
+struct Check {
+    problems: Vec<FieldProblem>,
+}
+
+impl Check {
+    fn fail(&mut self, path: impl Into<String>, message: impl Into<String>) {
+        self.problems.push((path.into(), message.into()));
+    }
+
+    fn positive(&mut self, path: &str, value: f64) {
+        if value <= 0.0 {
+            self.fail(path, format!("must be positive, found {value}"));
+        }
+    }
+
+    fn non_negative(&mut self, path: &str, value: f64) {
+        if value < 0.0 {
+            self.fail(path, format!("must not be negative, found {value}"));
+        }
+    }
+
+    fn lane(&mut self, path: &str, id: &str, lanes: &BTreeMap<&str, LaneLinks<'_>>) -> bool {
+        let known = lanes.contains_key(id);
+        if !known {
+            self.fail(path, format!("no lane {id:?} in road.lanes"));
+        }
+        known
+    }
+}
+
+/// A lane's links, both ways.
+struct LaneLinks<'a> {
+    successors: BTreeSet<&'a str>,
+    predecessors: BTreeSet<&'a str>,
+}
+
+fn timing(check: &mut Check, timing: &Timing) {
+    check.positive("timing.dt", timing.dt);
+    check.non_negative("timing.duration", timing.duration);
+    check.positive("timing.perception_rate", timing.perception_rate);
+    check.positive("timing.eval_step", timing.eval_step);
+    check.non_negative("timing.eval_horizon", timing.eval_horizon);
+    if check.problems.is_empty() {
+        let whole = |seconds: f64, unit: f64| whole_multiple(seconds, unit).is_some();
+        if !whole(1.0 / timing.perception_rate, timing.dt) {
+            check.fail(
+                "timing.perception_rate",
+                format!(
+                    "a frame every {} s is not a whole number of {} s steps",
+                    1.0 / timing.perception_rate,
+                    timing.dt
+                ),
+            );
+        }
+        if !whole(timing.eval_step, timing.dt) {
+            check.fail(
+                "timing.eval_step",
+                format!("{} s is not a whole number of {} s steps", timing.eval_step, timing.dt),
+            );
+        }
+        if !whole(timing.eval_horizon, timing.eval_step) {
+            check.fail(
+                "timing.eval_horizon",
+                format!(
+                    "{} s is not a whole number of {} s evaluation steps",
+                    timing.eval_horizon, timing.eval_step
+                ),
+            );
+        }
+    }
+}
+
+/// `seconds / unit` when it is a whole number to within 1e-9 relative, as `0.1 / 0.05` is
+/// (floating-point division gives 2.0000000000000004 for some such pairs).
+pub fn whole_multiple(seconds: f64, unit: f64) -> Option<u64> {
+    let ratio = seconds / unit;
+    let rounded = ratio.round();
+    ((ratio - rounded).abs() <= 1e-9 * rounded.max(1.0) && rounded >= 0.0).then_some(rounded as u64)
+}
+
+fn road<'a>(check: &mut Check, scenario: &'a Scenario) -> BTreeMap<&'a str, LaneLinks<'a>> {
+    let mut lanes: BTreeMap<&str, LaneLinks<'_>> = BTreeMap::new();
+    if scenario.road.lanes.is_empty() {
+        check.fail("road.lanes", "a road needs at least one lane");
+    }
+    for (idx, lane) in scenario.road.lanes.iter().enumerate() {
+        let at = format!("road.lanes[{idx}]");
+        let links = LaneLinks {
+            successors: lane.successors.iter().map(String::as_str).collect(),
+            predecessors: lane.predecessors.iter().map(String::as_str).collect(),
+        };
+        if lanes.insert(lane.id.as_str(), links).is_some() {
+            check.fail(format!("{at}.id"), format!("duplicate lane id {:?}", lane.id));
+        }
+        check.positive(&format!("{at}.width"), lane.width);
+        if lane.segments.is_empty() {
+            check.fail(format!("{at}.segments"), "a lane needs at least one segment");
+        }
+        for (seg_idx, segment) in lane.segments.iter().enumerate() {
+            let at = format!("{at}.segments[{seg_idx}]");
+            match segment {
+                Segment::Line(length) => check.positive(&format!("{at}.line"), *length),
+                Segment::Arc(arc) => {
+                    check.positive(&format!("{at}.arc.radius"), arc.radius);
+                    if arc.angle == 0.0 {
+                        check.fail(format!("{at}.arc.angle"), "an arc must turn (angle 0)");
+                    }
+                }
+                Segment::Polyline(points) if points.is_empty() => {
+                    check.fail(format!("{at}.polyline"), "a polyline needs at least one point")
+                }
+                Segment::Polyline(_) => {}
+            }
+        }
+    }
+    // Links must name lanes (checked after every id is known).
+    for (idx, lane) in scenario.road.lanes.iter().enumerate() {
+        for (field, ids) in [("successors", &lane.successors), ("predecessors", &lane.predecessors)]
+        {
+            for (link_idx, id) in ids.iter().enumerate() {
+                check.lane(&format!("road.lanes[{idx}].{field}[{link_idx}]"), id, &lanes);
+            }
+        }
+    }
+    lanes
+}
+
+fn vehicle(check: &mut Check, at: &str, vehicle: &Vehicle) {
+    for (field, value) in [
+        ("length", vehicle.length),
+        ("width", vehicle.width),
+        ("front_rounding", vehicle.front_rounding),
+        ("rear_rounding", vehicle.rear_rounding),
+    ] {
+        if let Some(value) = value {
+            if field == "length" || field == "width" {
+                check.positive(&format!("{at}.{field}"), value);
+            } else {
+                check.non_negative(&format!("{at}.{field}"), value);
+            }
+        }
+    }
+    if let Some(taper) = vehicle.taper
+        && !(0.0 <= taper && taper < 0.5)
+    {
+        check.fail(format!("{at}.taper"), format!("must be in [0, 0.5), found {taper}"));
+    }
+}
+
+fn drive(check: &mut Check, at: &str, drive: &Drive, lanes: &BTreeMap<&str, LaneLinks<'_>>) {
+    if drive.route.is_empty() {
+        check.fail(format!("{at}.route"), "a route needs at least one lane");
+    }
+    let mut known = true;
+    for (idx, id) in drive.route.iter().enumerate() {
+        known &= check.lane(&format!("{at}.route[{idx}]"), id, lanes);
+    }
+    if known {
+        for (idx, pair) in drive.route.windows(2).enumerate() {
+            let (from, to) = (pair[0].as_str(), pair[1].as_str());
+            let linked =
+                lanes[from].successors.contains(to) || lanes[to].predecessors.contains(from);
+            if !linked {
+                check.fail(
+                    format!("{at}.route[{}]", idx + 1),
+                    format!("lane {to:?} does not follow {from:?}: neither lists the other as successor or predecessor"),
+                );
+            }
+        }
+    }
+    check.non_negative(&format!("{at}.s"), drive.s);
+    check.non_negative(&format!("{at}.speed"), drive.speed);
+    if let Some(limit) = drive.speed_limit {
+        check.positive(&format!("{at}.speed_limit"), limit);
+    }
+    let limits = drive.limits;
+    for (field, value) in [
+        ("acceleration", limits.acceleration),
+        ("deceleration", limits.deceleration),
+        ("jerk", limits.jerk),
+        ("lateral_velocity", limits.lateral_velocity),
+        ("lateral_acceleration", limits.lateral_acceleration),
+        ("lateral_jerk", limits.lateral_jerk),
+    ] {
+        check.positive(&format!("{at}.limits.{field}"), value);
+    }
+    for (idx, change) in drive.speed_changes.iter().enumerate() {
+        check.non_negative(&format!("{at}.speed_changes[{idx}].at"), change.at);
+        check.non_negative(&format!("{at}.speed_changes[{idx}].speed"), change.speed);
+    }
+    for (idx, stop) in drive.stops.iter().enumerate() {
+        check.non_negative(&format!("{at}.stops[{idx}].at"), stop.at);
+        if let Some(wait) = stop.wait {
+            check.non_negative(&format!("{at}.stops[{idx}].wait"), wait);
+        }
+    }
+    for (idx, change) in drive.lane_changes.iter().enumerate() {
+        check.lane(&format!("{at}.lane_changes[{idx}].to"), &change.to, lanes);
+        check.non_negative(&format!("{at}.lane_changes[{idx}].at"), change.at);
+        check.positive(&format!("{at}.lane_changes[{idx}].duration"), change.duration);
+    }
+    if let Some(cycle) = drive.stop_and_go {
+        check.positive(&format!("{at}.stop_and_go.go"), cycle.go);
+        check.positive(&format!("{at}.stop_and_go.stop"), cycle.stop);
+    }
+}
+
+fn behaviour(
+    check: &mut Check,
+    at: &str,
+    behaviour: &Behaviour,
+    lanes: &BTreeMap<&str, LaneLinks<'_>>,
+    scenario: &Scenario,
+) {
+    match behaviour {
+        Behaviour::Follow(d) | Behaviour::Oncoming(d) | Behaviour::Crossing(d) => {
+            drive(check, &format!("{at}.{}", behaviour.name()), d, lanes)
+        }
+        Behaviour::LaneChange(d) | Behaviour::CutIn(d) => {
+            let at = format!("{at}.{}", behaviour.name());
+            drive(check, &at, d, lanes);
+            if d.lane_changes.is_empty() {
+                check.fail(format!("{at}.lane_changes"), "needs at least one lane change");
+            }
+            let ego_lanes: BTreeSet<&str> =
+                scenario.ego.drive.route.iter().map(String::as_str).collect();
+            if matches!(behaviour, Behaviour::CutIn(_))
+                && !d.lane_changes.iter().any(|change| ego_lanes.contains(change.to.as_str()))
+            {
+                check.fail(
+                    format!("{at}.lane_changes"),
+                    "a cut-in must change into a lane of the ego's route",
+                );
+            }
+        }
+        Behaviour::StopAndGo(d) => {
+            let at = format!("{at}.stop-and-go");
+            drive(check, &at, d, lanes);
+            if d.stop_and_go.is_none() {
+                check.fail(
+                    format!("{at}.stop_and_go"),
+                    "needs a cycle: stop_and_go = { go = .., stop = .. }",
+                );
+            }
+        }
+        Behaviour::Parked(parked) => {
+            check.lane(&format!("{at}.parked.lane"), &parked.lane, lanes);
+            check.non_negative(&format!("{at}.parked.s"), parked.s);
+        }
+        Behaviour::Trajectory(trajectory) => {
+            let at = format!("{at}.trajectory.samples");
+            if trajectory.samples.is_empty() {
+                check.fail(&at, "a trajectory needs at least one sample");
+            }
+            for (idx, pair) in trajectory.samples.windows(2).enumerate() {
+                if pair[1][0] <= pair[0][0] {
+                    check.fail(
+                        format!("{at}[{}][0]", idx + 1),
+                        format!("times must increase: {} after {}", pair[1][0], pair[0][0]),
+                    );
+                }
+            }
+        }
+    }
+}

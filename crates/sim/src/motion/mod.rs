@@ -1,0 +1,219 @@
+//! How each road user moves: planned once from the scenario, then a pure function of time.
+//!
+//! Lane-based users follow a route: Ruckig plans their speed along it ([`longitudinal`]) and
+//! their lateral offset during lane changes ([`lateral`]). The planned path is the rear axle's;
+//! the heading is that of the rear axle's velocity, which is the kinematic bicycle model's
+//! constraint (the rear wheel rolls without slipping sideways), and the reported pose is the
+//! body's centre, ahead of the axle along that heading. Timed trajectories give the centre's
+//! pose directly.
+
+pub mod lateral;
+pub mod longitudinal;
+
+use crate::error::Invalid;
+use crate::outline::Outline;
+use crate::road::{RoadMap, Route};
+use egolab_geom::{Pose2, Vec2};
+use egolab_scenario::{Drive, Parked, Trajectory, VehicleKind};
+use lateral::{LateralPlan, OffsetChange};
+use longitudinal::SpeedPlan;
+use std::f64::consts::PI;
+
+/// A road user's motion.
+#[derive(Clone, Debug)]
+pub enum Motion {
+    /// Along a route.
+    Follow(Follow),
+    /// Standing still.
+    Parked(Pose2),
+    /// Interpolated samples `(t, pose)`.
+    Samples(Vec<(f64, Pose2)>),
+}
+
+/// Motion along a route.
+#[derive(Clone, Debug)]
+pub struct Follow {
+    route: Route,
+    speed: SpeedPlan,
+    lateral: LateralPlan,
+    /// From the rear axle forward to the body's centre, metres.
+    axle_to_centre: f64,
+}
+
+impl Motion {
+    /// The pose of the body's centre at time `t`, or `None` when the user is not in the world
+    /// (before a trajectory starts, after it ends, or past the end of its route).
+    pub fn pose_at(&self, t: f64) -> Option<Pose2> {
+        match self {
+            Motion::Follow(follow) => follow.pose_at(t),
+            Motion::Parked(pose) => Some(*pose),
+            Motion::Samples(samples) => interpolate(samples, t),
+        }
+    }
+}
+
+impl Follow {
+    /// Plan `drive` for a body with `outline` on `road`, until `horizon` seconds. `field` names
+    /// the drive in errors.
+    pub fn new(
+        road: &RoadMap,
+        drive: &Drive,
+        outline: &Outline,
+        horizon: f64,
+        field: &str,
+    ) -> Result<Follow, Invalid> {
+        let route = road.route(&drive.route, &format!("{field}.route"))?;
+        let axle_to_centre = -outline.rear_axle_x;
+        if drive.s > route.path().length() {
+            return Err(Invalid::new(
+                format!("{field}.s"),
+                format!(
+                    "{} m is past the end of the route ({:.2} m)",
+                    drive.s,
+                    route.path().length()
+                ),
+            ));
+        }
+        let half_width = route.width_at(drive.s) / 2.0;
+        if drive.offset.abs() > half_width {
+            return Err(Invalid::new(
+                format!("{field}.offset"),
+                format!(
+                    "leaves the road: {} m from the lane's centre, which is {half_width} m from its edge",
+                    drive.offset
+                ),
+            ));
+        }
+        let s0 = drive.s - axle_to_centre;
+        let speed = SpeedPlan::new(drive, s0, outline.axle_to_front(), horizon, field)?;
+        let mut changes = Vec::new();
+        let mut offset = drive.offset;
+        for (idx, change) in drive.lane_changes.iter().enumerate() {
+            let at = format!("{field}.lane_changes[{idx}]");
+            let target = road.lane(&change.to).expect("lane ids are checked by the reader");
+            let start = route.path().at(speed.at(change.at).s);
+            let foot = target.at(target.project(start.position).s).position;
+            let to = Vec2::from_angle(start.heading).perp().dot(foot - start.position);
+            // Where the change ends must be on the target lane.
+            let end_s = speed.at(change.at + change.duration).s;
+            let end = route.path().at(end_s).offset(to);
+            let width = road.width(&change.to).expect("checked");
+            let proj = target.project(end);
+            if proj.distance > width / 2.0 || (to - offset).abs() < 1e-9 {
+                return Err(Invalid::new(
+                    format!("{at}.to"),
+                    format!(
+                        "leaves the road: lane {:?} is not beside the route where this change ends",
+                        change.to
+                    ),
+                ));
+            }
+            changes.push(OffsetChange { at: change.at, duration: change.duration, to, field: at });
+            offset = to;
+        }
+        let lateral = LateralPlan::new(drive.offset, &changes, &drive.limits)?;
+        Ok(Follow { route, speed, lateral, axle_to_centre })
+    }
+
+    /// The centre's arc length along the route at `t` (lateral offset aside).
+    pub fn centre_s(&self, t: f64) -> f64 {
+        self.speed.at(t).s + self.axle_to_centre
+    }
+
+    /// The route's length, metres.
+    pub fn route_length(&self) -> f64 {
+        self.route.path().length()
+    }
+
+    fn pose_at(&self, t: f64) -> Option<Pose2> {
+        let state = self.speed.at(t);
+        if state.s + self.axle_to_centre > self.route.path().length() {
+            return None;
+        }
+        let (offset, offset_rate) = self.lateral.at(t);
+        let point = self.route.path().at(state.s);
+        let axle = point.offset(offset);
+        // The rear axle's velocity in the path's frame: (v (1 - kappa d), d').
+        let along = state.v * (1.0 - point.curvature * offset);
+        let slip = if along.abs() < 1e-9 && offset_rate.abs() < 1e-9 {
+            0.0
+        } else {
+            offset_rate.atan2(along)
+        };
+        let theta = point.heading + slip;
+        Some(Pose2 { position: axle + Vec2::from_angle(theta) * self.axle_to_centre, theta })
+    }
+}
+
+/// A parked user's pose, checked to be on its lane.
+pub fn parked(road: &RoadMap, parked: &Parked, field: &str) -> Result<Pose2, Invalid> {
+    let lane = road.lane(&parked.lane).expect("lane ids are checked by the reader");
+    if parked.s > lane.length() {
+        return Err(Invalid::new(
+            format!("{field}.s"),
+            format!(
+                "{} m is past the end of lane {:?} ({:.2} m)",
+                parked.s,
+                parked.lane,
+                lane.length()
+            ),
+        ));
+    }
+    let half_width = road.width(&parked.lane).expect("checked") / 2.0;
+    if parked.offset.abs() > half_width {
+        return Err(Invalid::new(
+            format!("{field}.offset"),
+            format!(
+                "leaves the road: {} m from the lane's centre, which is {half_width} m from its edge",
+                parked.offset
+            ),
+        ));
+    }
+    let point = lane.at(parked.s);
+    Ok(Pose2 { position: point.offset(parked.offset), theta: point.heading + parked.heading })
+}
+
+/// A trajectory's samples as poses, each checked to be on the road (pedestrians excepted: they
+/// walk beside it).
+pub fn samples(
+    road: &RoadMap,
+    trajectory: &Trajectory,
+    kind: VehicleKind,
+    field: &str,
+) -> Result<Vec<(f64, Pose2)>, Invalid> {
+    let mut out = Vec::with_capacity(trajectory.samples.len());
+    for (idx, &[t, x, y, heading]) in trajectory.samples.iter().enumerate() {
+        if kind != VehicleKind::Pedestrian && !road.contains(Vec2::new(x, y)) {
+            return Err(Invalid::new(
+                format!("{field}.samples[{idx}]"),
+                format!(
+                    "leaves the road: ({x}, {y}) is farther than half a lane's width from every lane"
+                ),
+            ));
+        }
+        out.push((t, Pose2::new(x, y, heading)));
+    }
+    Ok(out)
+}
+
+/// Linear interpolation of position, heading the short way round; `None` outside the samples.
+fn interpolate(samples: &[(f64, Pose2)], t: f64) -> Option<Pose2> {
+    let (first, last) = (samples.first()?, samples.last()?);
+    if t < first.0 || t > last.0 {
+        return None;
+    }
+    let idx = samples.partition_point(|(ts, _)| *ts <= t);
+    if idx == samples.len() {
+        return Some(last.1);
+    }
+    let ((t0, p0), (t1, p1)) = (samples[idx - 1], samples[idx]);
+    if t == t0 {
+        return Some(p0);
+    }
+    let w = (t - t0) / (t1 - t0);
+    let turn = (p1.theta - p0.theta + PI).rem_euclid(2.0 * PI) - PI;
+    Some(Pose2 {
+        position: p0.position + (p1.position - p0.position) * w,
+        theta: p0.theta + turn * w,
+    })
+}
