@@ -4,6 +4,7 @@
 mod support;
 
 mod cli_eval;
+mod cli_run;
 mod iou_oracle;
 mod metrics_oracle;
 mod schema;

@@ -24,10 +24,21 @@ pub enum Command {
     /// Exit code 2 for a file that breaks the format, with every problem listed by frame,
     /// object and field.
     Eval(EvalArgs),
-    /// Check an egolab.frames/1 file against the format without evaluating it.
+    /// Simulate a scenario file and score what its perception model saw.
+    ///
+    /// Writes three files into DIR: frames.json (egolab.frames/1: every perception frame of
+    /// every episode, the ego's and objects' poses at the evaluation times), metrics.json
+    /// (egolab.metrics/1 of those frames) and summary.md (collisions and the metrics table).
+    /// Episodes run in parallel; the output is the same, byte for byte, for any thread count.
+    /// Exit code 2 for a bad scenario, located by file, line, column and field.
+    Run(RunArgs),
+    /// Check files without running them: scenario files (*.toml) and frames files (others).
+    ///
+    /// Every file is checked; the exit code is 2 if any is invalid.
     Validate {
-        /// The frames file ("-" for standard input).
-        frames: PathBuf,
+        /// The files ("-" for a frames file on standard input).
+        #[arg(required = true, value_name = "FILE")]
+        files: Vec<PathBuf>,
         /// Threads that parse frames (default: every core).
         #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1024))]
         jobs: Option<u32>,
@@ -44,6 +55,26 @@ pub enum Command {
 pub enum SchemaFormat {
     /// egolab.frames/1, the evaluation input.
     Frames,
+    /// Scenario files (TOML), for editors with TOML schema support.
+    Scenario,
+}
+
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// The scenario file.
+    pub scenario: PathBuf,
+    /// The folder to write frames.json, metrics.json and summary.md into (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Episodes to run instead of the file's `episodes`.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    pub episodes: Option<u64>,
+    /// Seed instead of the file's `seed`: sweeps and vehicle sizes are drawn from it.
+    #[arg(long, value_name = "SEED")]
+    pub seed: Option<u64>,
+    /// Threads that simulate episodes (default: every core, or RAYON_NUM_THREADS).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub jobs: Option<u32>,
 }
 
 #[derive(Debug, Args)]

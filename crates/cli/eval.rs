@@ -117,6 +117,7 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
     Ok(exit::OK)
 }
 
+/// Checks one frames file and prints what it holds.
 pub fn validate(path: &Path, jobs: Option<usize>) -> anyhow::Result<u8> {
     let mut n_frames = 0;
     let (mut n_gt, mut n_det) = (0, 0);

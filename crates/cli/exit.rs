@@ -29,6 +29,7 @@ pub fn code(err: &anyhow::Error) -> u8 {
     for cause in err.chain() {
         if cause.downcast_ref::<BadInput>().is_some()
             || cause.downcast_ref::<FramesError>().is_some()
+            || cause.downcast_ref::<egolab_scenario::ScenarioError>().is_some()
         {
             return BAD_INPUT;
         }

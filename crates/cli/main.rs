@@ -5,6 +5,7 @@ mod args;
 mod eval;
 mod exit;
 mod output;
+mod run;
 mod summary;
 
 use args::{Cli, Command, SchemaFormat};
@@ -28,9 +29,14 @@ fn main() -> ExitCode {
 fn run(cli: Cli) -> anyhow::Result<u8> {
     match cli.command {
         Command::Eval(args) => eval::eval(&args),
-        Command::Validate { frames, jobs } => eval::validate(&frames, jobs.map(|n| n as usize)),
-        Command::Schema { format: SchemaFormat::Frames } => {
-            let mut text = serde_json::to_string_pretty(&egolab_frames::frames_schema())?;
+        Command::Run(args) => run::run(&args),
+        Command::Validate { files, jobs } => run::validate(&files, jobs.map(|n| n as usize)),
+        Command::Schema { format } => {
+            let schema = match format {
+                SchemaFormat::Frames => egolab_frames::frames_schema(),
+                SchemaFormat::Scenario => egolab_scenario::scenario_schema(),
+            };
+            let mut text = serde_json::to_string_pretty(&schema)?;
             text.push('\n');
             output::write_stdout(&text)?;
             Ok(exit::OK)
@@ -39,7 +45,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
 }
 
 /// `egolab: error: <message>`, a `Caused by:` line per source, the problem list, a hint.
-fn report(err: &anyhow::Error) {
+pub(crate) fn report(err: &anyhow::Error) {
     eprintln!("egolab: error: {err}");
     let mut bad: Option<&exit::BadInput> = None;
     for cause in err.chain().skip(1) {
@@ -48,6 +54,12 @@ fn report(err: &anyhow::Error) {
     for cause in err.chain() {
         if let Some(b) = cause.downcast_ref::<exit::BadInput>() {
             bad = Some(b);
+        }
+        if let Some(scenario) = cause.downcast_ref::<egolab_scenario::ScenarioError>() {
+            // The first problem is the message itself.
+            for p in scenario.problems().iter().skip(1) {
+                eprintln!("  {p}");
+            }
         }
         if let Some(egolab_frames::FramesError::Invalid { problems, total }) = cause.downcast_ref()
         {

@@ -7,6 +7,7 @@
 //! the caller, so memory holds only the frames in flight. [`read_frames_with`] does the same
 //! with frames parsed on several threads, delivered in file order. Every problem is collected with its frame, object and field ([`Problem`]).
 //! [`write_metrics_json`] writes the output of shared/spec/metrics-output.md, and
+//! [`write_frames_json`] writes frames files (the simulator's output), and
 //! [`frames_schema`] generates the JSON Schema of the input from the same declaration the
 //! validator uses.
 //!
@@ -30,8 +31,10 @@ mod read;
 mod spec;
 mod split;
 mod write;
+mod write_frames;
 
 pub use error::{FramesError, Problem};
 pub use read::{MAX_PROBLEMS, read_frames, read_frames_with};
 pub use spec::{FORMAT, frames_schema};
 pub use write::{METRICS_FORMAT, NamedPair, write_metrics_json};
+pub use write_frames::write_frames_json;

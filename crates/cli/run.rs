@@ -1,0 +1,129 @@
+//! `egolab run` (simulate a scenario into frames, metrics and a summary) and `egolab validate`.
+
+use crate::{eval, exit, output, summary};
+use anyhow::Context;
+use egolab_frames::NamedPair;
+use egolab_scenario::ScenarioFile;
+use egolab_study::{RunOptions, RunOutput};
+use std::fmt::Write as _;
+use std::path::Path;
+
+use crate::args::RunArgs;
+
+pub fn run(args: &RunArgs) -> anyhow::Result<u8> {
+    let file = ScenarioFile::load(&args.scenario)?;
+    let options = RunOptions { episodes: args.episodes, seed: args.seed };
+    let out = match args.jobs {
+        Some(jobs) => rayon::ThreadPoolBuilder::new()
+            .num_threads(jobs as usize)
+            .build()
+            .context("starting the worker threads")?
+            .install(|| egolab_study::run(&file, options))?,
+        None => egolab_study::run(&file, options)?,
+    };
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))?;
+    let frames_path = args.out.join("frames.json");
+    output::emit(Some(&frames_path), |w| egolab_frames::write_frames_json(w, &out.frames))?;
+    let pairs: Vec<NamedPair> = out
+        .pairs
+        .iter()
+        .map(|(frame, gt, result)| NamedPair {
+            frame: frame.clone(),
+            gt: gt.clone(),
+            result: result.clone(),
+        })
+        .collect();
+    output::emit(Some(&args.out.join("metrics.json")), |w| {
+        egolab_frames::write_metrics_json(w, &out.config, &out.report, &pairs)
+    })?;
+    // The summary names the frames file relative to itself, so that it does not depend on
+    // where the run was written.
+    let text = render(&args.scenario, Path::new("frames.json"), &out);
+    output::emit(Some(&args.out.join("summary.md")), |w| w.write_all(text.as_bytes()))?;
+    eprintln!(
+        "egolab: {} episode{}, {} frames, {} collision{}: wrote frames.json, metrics.json and summary.md to {}",
+        out.episodes,
+        if out.episodes == 1 { "" } else { "s" },
+        out.frames.len(),
+        out.collisions.len(),
+        if out.collisions.len() == 1 { "" } else { "s" },
+        args.out.display()
+    );
+    Ok(exit::OK)
+}
+
+/// The run's summary.md: what ran, the collisions rapier reported, the metrics table.
+fn render(scenario: &Path, frames_path: &Path, out: &RunOutput) -> String {
+    let mut s = String::new();
+    let n_gt: usize = out.frames.iter().map(|f| f.ground_truth().len()).sum();
+    let _ = writeln!(s, "# Run of `{}` ({})\n", out.name, scenario.display());
+    let _ = writeln!(
+        s,
+        "Seed {}, {} episode{}, {} perception frames, {} ground-truth objects in them.\n",
+        out.seed,
+        out.episodes,
+        if out.episodes == 1 { "" } else { "s" },
+        out.frames.len(),
+        n_gt
+    );
+    let _ = writeln!(s, "## Collisions\n");
+    if out.collisions.is_empty() {
+        let _ = writeln!(s, "None: no two outlines overlapped.\n");
+    } else {
+        let _ = writeln!(s, "Contacts rapier reported as the outlines began to overlap.\n");
+        let _ = writeln!(s, "| episode | t (s) | between |\n|---:|---:|---|");
+        for c in &out.collisions {
+            let _ = writeln!(
+                s,
+                "| {} | {:.2} | {} and {} |",
+                c.episode, c.t_s, c.between.0, c.between.1
+            );
+        }
+        s.push('\n');
+    }
+    let _ = writeln!(s, "## Metrics\n\n```text");
+    s.push_str(&summary::render(frames_path, &out.report, out.pairs.len()));
+    let _ = writeln!(s, "```");
+    s
+}
+
+/// Checks each file: scenarios (`.toml`) by the scenario reader, the rest as frames files.
+pub fn validate(files: &[std::path::PathBuf], jobs: Option<usize>) -> anyhow::Result<u8> {
+    let mut failed = Vec::new();
+    for path in files {
+        let res = if path.extension().is_some_and(|ext| ext == "toml") {
+            ScenarioFile::load(path)
+                .and_then(|file| egolab_study::check(&file).map(|()| file))
+                .map(|file| {
+                    println!(
+                        "{}: valid scenario {:?} ({} episode{} planned)",
+                        path.display(),
+                        file.name(),
+                        file.episodes(),
+                        if file.episodes() == 1 { "" } else { "s" }
+                    );
+                })
+                .map_err(anyhow::Error::from)
+        } else {
+            eval::validate(path, jobs).map(|_| ())
+        };
+        if let Err(err) = res {
+            if files.len() == 1 {
+                return Err(err);
+            }
+            crate::report(&err);
+            failed.push(path.display().to_string());
+        }
+    }
+    if failed.is_empty() {
+        Ok(exit::OK)
+    } else {
+        Err(exit::BadInput {
+            message: format!("{} of {} files are invalid", failed.len(), files.len()),
+            details: failed,
+            hint: None,
+        }
+        .into())
+    }
+}

@@ -1,0 +1,214 @@
+//! `egolab run` and `egolab validate` on scenario files: outputs that `egolab eval` accepts,
+//! byte-identical reruns, and every kind of bad scenario located by file, line, column and
+//! field.
+
+use crate::support::{egolab, root, scratch, text};
+use std::path::Path;
+use std::process::Command;
+
+fn run_in(
+    dir: &Path,
+    scenario: &str,
+    out: &str,
+    threads: &str,
+    extra: &[&str],
+) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_egolab"))
+        .args(["run", scenario, "--out", out])
+        .args(extra)
+        .env("RAYON_NUM_THREADS", threads)
+        .current_dir(dir)
+        .output()
+        .unwrap()
+}
+
+fn outputs(dir: &Path) -> Vec<Vec<u8>> {
+    ["frames.json", "metrics.json", "summary.md"]
+        .map(|f| std::fs::read(dir.join(f)).unwrap())
+        .to_vec()
+}
+
+#[test]
+fn run_cut_in_writes_frames_that_eval_accepts() {
+    let dir = scratch("run-cut-in");
+    let out = run_in(root(), "scenarios/cut-in.toml", dir.join("out").to_str().unwrap(), "2", &[]);
+    let (_, stderr) = text(&out);
+    assert!(out.status.success(), "{stderr}");
+    // 4 episodes of frames at 0, 0.1, ..., 10 s.
+    assert!(stderr.contains("4 episodes, 404 frames"), "{stderr}");
+    let frames = dir.join("out/frames.json");
+    let eval = egolab(&dir, &["eval", "--json", frames.to_str().unwrap()]);
+    assert!(eval.status.success(), "{}", text(&eval).1);
+    // eval of the written frames reproduces the run's own metrics, byte for byte.
+    assert_eq!(eval.stdout, std::fs::read(dir.join("out/metrics.json")).unwrap());
+    let summary = std::fs::read_to_string(dir.join("out/summary.md")).unwrap();
+    assert!(summary.starts_with("# Run of `cut-in`"), "{summary}");
+}
+
+#[test]
+fn same_seed_same_bytes_on_one_thread_and_two_and_another_seed_differs() {
+    let dir = scratch("run-determinism");
+    let scenario = root().join("scenarios/cut-in.toml");
+    let scenario = scenario.to_str().unwrap();
+    for (name, threads, seed) in
+        [("one", "1", "7"), ("two", "2", "7"), ("again", "2", "7"), ("other", "2", "8")]
+    {
+        let out = run_in(&dir, scenario, name, threads, &["--seed", seed]);
+        assert!(out.status.success(), "{}", text(&out).1);
+    }
+    let one = outputs(&dir.join("one"));
+    assert!(one == outputs(&dir.join("two")), "1 and 2 threads differ");
+    assert!(one == outputs(&dir.join("again")), "two runs differ");
+    assert!(one[0] != outputs(&dir.join("other"))[0], "seeds 7 and 8 gave the same frames");
+}
+
+#[test]
+fn the_shipped_scenarios_are_valid() {
+    let out = egolab(
+        root(),
+        &[
+            "validate",
+            "scenarios/cut-in.toml",
+            "scenarios/car-following.toml",
+            "scenarios/crossing.toml",
+        ],
+    );
+    let (stdout, stderr) = text(&out);
+    assert!(out.status.success(), "{stderr}");
+    assert_eq!(stdout.matches("valid scenario").count(), 3, "{stdout}");
+}
+
+/// A small valid scenario; each bad case below changes one thing in it.
+const BASE: &str = r#"[road]
+lanes = [
+  { id = "a", start = { x = 0, y = 0 }, segments = [{ line = 100 }], successors = ["b"] },
+  { id = "b", start = { x = 100, y = 0 }, segments = [{ line = 100 }] },
+  { id = "c", start = { x = 0, y = 3.5 }, segments = [{ line = 200 }] },
+]
+[ego]
+vehicle = { type = "sedan" }
+drive = { route = ["a", "b"], speed = 5 }
+[[objects]]
+id = "o1"
+vehicle = { type = "sedan" }
+behaviour.follow = { route = ["c"], s = 30, speed = 5 }
+"#;
+
+/// Validates BASE with `from` replaced by `to` and checks exit code 2 and the first line of
+/// the error: `egolab: error: bad.toml:LINE:COLUMN: FIELD: ...` containing `message`.
+fn rejects(from: &str, to: &str, location: &str, message: &str) {
+    assert!(BASE.contains(from), "{from}");
+    let dir = scratch("bad-scenario");
+    std::fs::write(dir.join("bad.toml"), BASE.replacen(from, to, 1)).unwrap();
+    for command in [&["validate", "bad.toml"][..], &["run", "bad.toml", "--out", "out"]] {
+        let out = egolab(&dir, command);
+        let (_, stderr) = text(&out);
+        assert_eq!(out.status.code(), Some(2), "{command:?}: {stderr}");
+        let first = stderr.lines().next().unwrap_or_default();
+        assert!(
+            first.starts_with(&format!("egolab: error: bad.toml:{location}")),
+            "{command:?}: {stderr}"
+        );
+        assert!(first.contains(message), "{command:?}: {stderr}");
+    }
+    // Nothing half-written is left behind.
+    assert!(!dir.join("out").exists());
+}
+
+#[test]
+fn the_base_scenario_is_valid() {
+    let dir = scratch("base-scenario");
+    std::fs::write(dir.join("base.toml"), BASE).unwrap();
+    let out = egolab(&dir, &["validate", "base.toml"]);
+    assert!(out.status.success(), "{}", text(&out).1);
+}
+
+#[test]
+fn a_syntax_error_is_located() {
+    // Line 9, `drive = { route = ["a", "b"], speed = 5 5 }`: the stray `5` at column 39.
+    rejects("speed = 5 }", "speed = 5 5 }", "9:39: ", "invalid TOML");
+}
+
+#[test]
+fn an_unknown_field_is_located_with_its_path() {
+    rejects(
+        "s = 30, speed",
+        "s = 30, spede",
+        "13:45: objects[0].behaviour.follow.spede: ",
+        "unknown field `spede`",
+    );
+}
+
+#[test]
+fn a_wrong_type_is_located_with_its_path() {
+    rejects(
+        "s = 30, speed = 5",
+        "s = 30, speed = \"fast\"",
+        "13:53: objects[0].behaviour.follow.speed: ",
+        "expected a number",
+    );
+}
+
+#[test]
+fn a_negative_size_is_located_with_its_path() {
+    rejects(
+        "id = \"o1\"\nvehicle = { type = \"sedan\" }",
+        "id = \"o1\"\nvehicle = { type = \"sedan\", length = -4.5 }",
+        "12:38: objects[0].vehicle.length: ",
+        "must be positive, found -4.5",
+    );
+}
+
+#[test]
+fn a_route_through_unconnected_lanes_is_located() {
+    rejects(
+        "route = [\"a\", \"b\"]",
+        "route = [\"a\", \"c\"]",
+        "9:25: ego.drive.route[1]: ",
+        "lane \"c\" does not follow \"a\"",
+    );
+}
+
+#[test]
+fn a_path_that_leaves_the_road_is_located() {
+    rejects(
+        "s = 30, speed = 5",
+        "s = 30, offset = 3.0, speed = 5",
+        "13:54: objects[0].behaviour.follow.offset: ",
+        "leaves the road",
+    );
+}
+
+#[test]
+fn an_ego_that_runs_out_of_road_is_located() {
+    // 200 m of route at 15 m/s from s = 0: the end is reached at about 13 s of the 20 s run.
+    rejects(
+        "speed = 5 }",
+        "speed = 15 }",
+        "9:19: ego.drive.route: ",
+        "reaches the end of its route",
+    );
+}
+
+#[test]
+fn a_range_whose_min_exceeds_its_max_is_located() {
+    rejects(
+        "s = 30, speed = 5",
+        "s = 30, speed = { min = 6, max = 4 }",
+        "13:53: objects[0].behaviour.follow.speed: ",
+        "range min 6 exceeds its max 4",
+    );
+}
+
+#[test]
+fn validate_checks_every_file_and_fails_if_one_is_bad() {
+    let dir = scratch("validate-many");
+    std::fs::write(dir.join("good.toml"), BASE).unwrap();
+    std::fs::write(dir.join("bad.toml"), BASE.replacen("speed = 5 }", "speed = -5 }", 1)).unwrap();
+    let out = egolab(&dir, &["validate", "good.toml", "bad.toml"]);
+    let (stdout, stderr) = text(&out);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stdout.contains("good.toml: valid scenario"), "{stdout}");
+    assert!(stderr.contains("bad.toml:9:39: ego.drive.speed: must not be negative"), "{stderr}");
+    assert!(stderr.contains("1 of 2 files are invalid"), "{stderr}");
+}
