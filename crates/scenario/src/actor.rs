@@ -229,13 +229,13 @@ pub struct LaneChange {
     pub duration: f64,
 }
 
-/// Driving `go` seconds, standing `stop` seconds, over and over.
+/// Driving `go` seconds, then braking and standing until `stop` seconds later, over and over.
 #[derive(Clone, Copy, Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct StopAndGo {
-    /// Seconds of driving (braking included) per cycle.
+    /// Seconds from driving off to braking.
     pub go: f64,
-    /// Seconds of standing per cycle.
+    /// Seconds from braking to driving off again (braking included).
     pub stop: f64,
 }
 

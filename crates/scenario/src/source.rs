@@ -77,7 +77,7 @@ fn span_of_path(doc: &Spanned<DeTable<'_>>, path: &str) -> usize {
             }
             Step::Index(idx) => value
                 .and_then(|v| v.get_ref().as_array())
-                .and_then(|items| items.iter().nth(idx))
+                .and_then(|items| items.get(idx))
                 .map(|v| (v.span().start, v)),
         };
         match next {

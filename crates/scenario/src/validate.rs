@@ -177,7 +177,7 @@ fn vehicle(check: &mut Check, at: &str, vehicle: &Vehicle) {
         }
     }
     if let Some(taper) = vehicle.taper
-        && !(0.0 <= taper && taper < 0.5)
+        && !(0.0..0.5).contains(&taper)
     {
         check.fail(format!("{at}.taper"), format!("must be in [0, 0.5), found {taper}"));
     }
