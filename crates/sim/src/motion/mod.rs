@@ -74,16 +74,7 @@ impl Follow {
                 ),
             ));
         }
-        let half_width = route.width_at(drive.s) / 2.0;
-        if drive.offset.abs() > half_width {
-            return Err(Invalid::new(
-                format!("{field}.offset"),
-                format!(
-                    "leaves the road: {} m from the lane's centre, which is {half_width} m from its edge",
-                    drive.offset
-                ),
-            ));
-        }
+        within_lane(drive.offset, route.width_at(drive.s), field)?;
         let s0 = drive.s - axle_to_centre;
         let speed = SpeedPlan::new(drive, s0, outline.axle_to_front(), horizon, field)?;
         let mut changes = Vec::new();
@@ -145,6 +136,20 @@ impl Follow {
     }
 }
 
+/// `field.offset` must keep the reference point on a lane `width` wide.
+fn within_lane(offset: f64, width: f64, field: &str) -> Result<(), Invalid> {
+    let half_width = width / 2.0;
+    if offset.abs() > half_width {
+        return Err(Invalid::new(
+            format!("{field}.offset"),
+            format!(
+                "leaves the road: {offset} m from the lane's centre, which is {half_width} m from its edge"
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// A parked user's pose, checked to be on its lane.
 pub fn parked(road: &RoadMap, parked: &Parked, field: &str) -> Result<Pose2, Invalid> {
     let lane = road.lane(&parked.lane).expect("lane ids are checked by the reader");
@@ -159,16 +164,7 @@ pub fn parked(road: &RoadMap, parked: &Parked, field: &str) -> Result<Pose2, Inv
             ),
         ));
     }
-    let half_width = road.width(&parked.lane).expect("checked") / 2.0;
-    if parked.offset.abs() > half_width {
-        return Err(Invalid::new(
-            format!("{field}.offset"),
-            format!(
-                "leaves the road: {} m from the lane's centre, which is {half_width} m from its edge",
-                parked.offset
-            ),
-        ));
-    }
+    within_lane(parked.offset, road.width(&parked.lane).expect("checked"), field)?;
     let point = lane.at(parked.s);
     Ok(Pose2 { position: point.offset(parked.offset), theta: point.heading + parked.heading })
 }
