@@ -7,4 +7,5 @@ mod cli_eval;
 mod cli_run;
 mod iou_oracle;
 mod metrics_oracle;
+mod recording;
 mod schema;

@@ -75,6 +75,13 @@ pub struct RunArgs {
     /// Threads that simulate episodes (default: every core, or RAYON_NUM_THREADS).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub jobs: Option<u32>,
+    /// Record an episode to FILE as MCAP with Foxglove schemas (open it in Foxglove): the
+    /// scene, lidar points, ground-truth boxes, detections and the scaled ego collision box.
+    #[arg(long, value_name = "FILE.mcap")]
+    pub record: Option<PathBuf>,
+    /// Which episode --record records (from 0).
+    #[arg(long, value_name = "N", default_value_t = 0, requires = "record")]
+    pub record_episode: u64,
 }
 
 #[derive(Debug, Args)]

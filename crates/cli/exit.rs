@@ -30,6 +30,10 @@ pub fn code(err: &anyhow::Error) -> u8 {
         if cause.downcast_ref::<BadInput>().is_some()
             || cause.downcast_ref::<FramesError>().is_some()
             || cause.downcast_ref::<egolab_scenario::ScenarioError>().is_some()
+            || matches!(
+                cause.downcast_ref::<egolab_study::RunError>(),
+                Some(egolab_study::RunError::NoSuchEpisode { .. })
+            )
         {
             return BAD_INPUT;
         }

@@ -12,7 +12,11 @@ use crate::args::RunArgs;
 
 pub fn run(args: &RunArgs) -> anyhow::Result<u8> {
     let file = ScenarioFile::load(&args.scenario)?;
-    let options = RunOptions { episodes: args.episodes, seed: args.seed };
+    let options = RunOptions {
+        episodes: args.episodes,
+        seed: args.seed,
+        record: args.record.as_ref().map(|_| args.record_episode),
+    };
     let out = match args.jobs {
         Some(jobs) => rayon::ThreadPoolBuilder::new()
             .num_threads(jobs as usize)
@@ -39,6 +43,12 @@ pub fn run(args: &RunArgs) -> anyhow::Result<u8> {
     })?;
     // The summary names the frames file relative to itself, so that it does not depend on
     // where the run was written.
+    if let (Some(path), Some(bytes)) = (&args.record, &out.recording) {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        }
+        output::emit(Some(path), |w| w.write_all(bytes))?;
+    }
     let text = render(&args.scenario, Path::new("frames.json"), &out);
     output::emit(Some(&args.out.join("summary.md")), |w| w.write_all(text.as_bytes()))?;
     eprintln!(

@@ -6,7 +6,8 @@ use std::process::Command;
 use std::sync::OnceLock;
 
 /// Exact versions: the oracles' answers must not drift under the tests.
-const REQUIREMENTS: &[&str] = &["shapely==2.1.2", "numpy==2.3.5", "jsonschema==4.25.1"];
+const REQUIREMENTS: &[&str] =
+    &["shapely==2.1.2", "numpy==2.3.5", "jsonschema==4.25.1", "mcap==1.6.0"];
 
 /// The venv's python, installing it once per build folder (and once per process).
 pub fn python() -> PathBuf {

@@ -35,6 +35,13 @@ impl Pose2 {
         let u = self.heading();
         self.position + u * local.x + u.perp() * local.y
     }
+
+    /// The point `world` in this pose's frame (the inverse of [`Pose2::to_world`]).
+    #[inline]
+    pub fn to_local(self, world: Vec2) -> Vec2 {
+        let (u, d) = (self.heading(), world - self.position);
+        Vec2::new(d.dot(u), d.dot(u.perp()))
+    }
 }
 
 /// The rigid motion that carries an object from pose `P_0 = (c_0, theta_0)` to

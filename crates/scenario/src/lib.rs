@@ -44,7 +44,9 @@ pub use actor::{
 pub use draw::Draw;
 pub use error::{Location, Problem, ScenarioError};
 pub use road::{ArcSegment, Lane, Road, Segment, StartPose};
-pub use scenario::{GroundTruth, Lidar, Perception, PerceptionModel, Scenario, Timing};
+pub use scenario::{
+    BoundarySource, GroundTruth, Lidar, Mount, Perception, PerceptionModel, Scenario, Timing,
+};
 pub use schema::scenario_schema;
 pub use source::Source;
 pub use validate::whole_multiple;

@@ -93,20 +93,54 @@ pub enum PerceptionModel {
     GroundTruth,
 }
 
-/// The sensor mounted on the ego.
+/// The sensor mounted on the ego: a 2-D scanning lidar whose rays rapier casts.
 #[derive(Clone, Copy, Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Lidar {
-    /// Range, metres (default 80): objects whose centre is farther from the ego's are not
-    /// ground truth in a frame.
+    /// Range, metres (default 80).
     #[serde(default = "default_range")]
     pub range: f64,
+    /// Angle between neighbouring rays, radians (default 0.2 degrees: 1800 rays a turn).
+    #[serde(default = "default_resolution")]
+    pub resolution: f64,
+    /// Scans per second (default 10); a scan every whole number of steps.
+    #[serde(default = "default_lidar_rate")]
+    pub rate: f64,
+    /// Standard deviation of the range noise, metres (default 0.02), added along each ray.
+    #[serde(default = "default_range_noise")]
+    pub range_noise: f64,
+    /// Probability that a ray returns nothing, in [0, 1) (default 0).
+    #[serde(default)]
+    pub dropout: f64,
+    /// Where the sensor sits in the ego's frame (x forward, y left from the body's centre;
+    /// default the centre, as a roof-mounted lidar).
+    #[serde(default)]
+    pub mount: Mount,
 }
 
 impl Default for Lidar {
     fn default() -> Self {
-        Lidar { range: default_range() }
+        Lidar {
+            range: default_range(),
+            resolution: default_resolution(),
+            rate: default_lidar_rate(),
+            range_noise: default_range_noise(),
+            dropout: 0.0,
+            mount: Mount::default(),
+        }
     }
+}
+
+/// A position in the ego's frame, metres.
+#[derive(Clone, Copy, Debug, Default, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Mount {
+    /// Forward of the body's centre.
+    #[serde(default)]
+    pub x: f64,
+    /// Left of the body's centre.
+    #[serde(default)]
+    pub y: f64,
 }
 
 /// How ground truth is labelled.
@@ -117,12 +151,41 @@ pub struct GroundTruth {
     /// box is a little larger than the body, so boxes and shapes disagree at the corners.
     #[serde(default = "default_box_margin")]
     pub box_margin: f64,
+    /// Lidar hits an object needs in a frame's scan to be ground truth there (default 1, as
+    /// labelled data sets keep objects with at least one point); 0 keeps every object whose
+    /// centre is within the lidar's range, seen or not.
+    #[serde(default = "default_min_points")]
+    pub min_points: u64,
+    /// The ground truth's true shape: the exact outline, or the paper's surrogate, the
+    /// object's lidar points of the whole episode aggregated in its own frame.
+    #[serde(default)]
+    pub boundary: BoundarySource,
+    /// Aggregated points are thinned to one per square cell of this side, metres
+    /// (default 0.05), in the object's frame: enough to trace an outline, few enough to write.
+    #[serde(default = "default_points_cell")]
+    pub points_cell: f64,
 }
 
 impl Default for GroundTruth {
     fn default() -> Self {
-        GroundTruth { box_margin: default_box_margin() }
+        GroundTruth {
+            box_margin: default_box_margin(),
+            min_points: default_min_points(),
+            boundary: BoundarySource::default(),
+            points_cell: default_points_cell(),
+        }
     }
+}
+
+/// Where a ground truth's boundary comes from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum BoundarySource {
+    /// The object's exact outline polygon.
+    #[default]
+    Outline,
+    /// Its aggregated lidar points (`egolab.frames/1` `points`).
+    Points,
 }
 
 fn default_episodes() -> u64 {
@@ -147,5 +210,20 @@ fn default_range() -> f64 {
     80.0
 }
 fn default_box_margin() -> f64 {
+    0.05
+}
+fn default_resolution() -> f64 {
+    0.2_f64.to_radians()
+}
+fn default_lidar_rate() -> f64 {
+    10.0
+}
+fn default_range_noise() -> f64 {
+    0.02
+}
+fn default_min_points() -> u64 {
+    1
+}
+fn default_points_cell() -> f64 {
     0.05
 }

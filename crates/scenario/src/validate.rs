@@ -17,8 +17,9 @@ pub(crate) fn validate(scenario: &Scenario) -> Vec<FieldProblem> {
     let mut check = Check::default();
     timing(&mut check, &scenario.timing);
     let lanes = road(&mut check, scenario);
-    check.positive("lidar.range", scenario.lidar.range);
+    lidar(&mut check, scenario);
     check.non_negative("ground_truth.box_margin", scenario.ground_truth.box_margin);
+    check.positive("ground_truth.points_cell", scenario.ground_truth.points_cell);
     vehicle(&mut check, "ego.vehicle", &scenario.ego.vehicle);
     drive(&mut check, "ego.drive", &scenario.ego.drive, &lanes);
     let mut ids = BTreeSet::new();
@@ -103,6 +104,35 @@ fn timing(check: &mut Check, timing: &Timing) {
                 ),
             );
         }
+    }
+}
+
+fn lidar(check: &mut Check, scenario: &Scenario) {
+    let lidar = scenario.lidar;
+    check.positive("lidar.range", lidar.range);
+    check.non_negative("lidar.range_noise", lidar.range_noise);
+    if !(0.0 < lidar.resolution && lidar.resolution <= std::f64::consts::PI / 2.0) {
+        check.fail(
+            "lidar.resolution",
+            format!("must be in (0, pi/2] radians, found {}", lidar.resolution),
+        );
+    }
+    if !(0.0..1.0).contains(&lidar.dropout) {
+        check.fail("lidar.dropout", format!("must be in [0, 1), found {}", lidar.dropout));
+    }
+    if lidar.rate <= 0.0 {
+        check.fail("lidar.rate", format!("must be positive, found {}", lidar.rate));
+    } else if scenario.timing.dt > 0.0
+        && whole_multiple(1.0 / lidar.rate, scenario.timing.dt).is_none_or(|n| n == 0)
+    {
+        check.fail(
+            "lidar.rate",
+            format!(
+                "a scan every {} s is not a whole number of {} s steps",
+                1.0 / lidar.rate,
+                scenario.timing.dt
+            ),
+        );
     }
 }
 

@@ -2,11 +2,12 @@
 //! t = 0 with a fixed step, every pose and contact recorded.
 
 use crate::error::Invalid;
+use crate::lidar::{LidarModel, Scan};
 use crate::motion::{self, Follow, Motion};
 use crate::outline::Outline;
 use crate::road::RoadMap;
 use crate::world::{Contact, World};
-use egolab_geom::Pose2;
+use egolab_geom::{Pose2, Vec2};
 use egolab_scenario::{Behaviour, Scenario, Vehicle, draw, whole_multiple};
 
 /// A road user: its body and its planned motion.
@@ -31,6 +32,10 @@ pub struct Episode {
     pub steps: u64,
     /// The road.
     pub road: RoadMap,
+    /// The sensor; `None` steps the world without scanning.
+    pub lidar: Option<LidarModel>,
+    /// The seed and episode index the sensor's noise is drawn from.
+    pub noise_stream: (u64, u64),
 }
 
 /// Everything that happened in an episode.
@@ -42,6 +47,8 @@ pub struct Record {
     pub poses: Vec<Vec<Option<Pose2>>>,
     /// Contacts that began, with the step at which rapier reported them.
     pub contacts: Vec<(u64, Contact)>,
+    /// Every lidar scan, in time order.
+    pub scans: Vec<Scan>,
 }
 
 impl Episode {
@@ -113,8 +120,25 @@ impl Episode {
                 Err(problem) => problems.push(problem),
             }
         }
+        let lidar = &scenario.lidar;
+        let lidar = LidarModel {
+            range: lidar.range,
+            rays: (std::f64::consts::TAU / lidar.resolution).round() as usize,
+            every_steps: whole_multiple(1.0 / lidar.rate, timing.dt)
+                .expect("checked by the reader"),
+            range_noise: lidar.range_noise,
+            dropout: lidar.dropout,
+            mount: Vec2::new(lidar.mount.x, lidar.mount.y),
+        };
         if problems.is_empty() {
-            Ok(Episode { actors, dt: timing.dt, steps, road })
+            Ok(Episode {
+                actors,
+                dt: timing.dt,
+                steps,
+                road,
+                lidar: Some(lidar),
+                noise_stream: (seed, episode),
+            })
         } else {
             Err(problems)
         }
@@ -126,14 +150,21 @@ impl Episode {
         let mut world = World::new(&outlines);
         let mut poses = Vec::with_capacity(self.steps as usize + 1);
         let mut contacts = Vec::new();
+        let mut scans = Vec::new();
+        let mut rng = draw::stream(self.noise_stream.0, self.noise_stream.1, "lidar");
         for step in 0..=self.steps {
             // Each step's time from its index, so no rounding accumulates.
             let t = step as f64 * self.dt;
             let now: Vec<Option<Pose2>> = self.actors.iter().map(|a| a.motion.pose_at(t)).collect();
             contacts.extend(world.step(&now).into_iter().map(|contact| (step, contact)));
+            if let (Some(lidar), Some(ego)) = (&self.lidar, now[0])
+                && step % lidar.every_steps == 0
+            {
+                scans.push(lidar.scan(&world, step, ego, &mut rng));
+            }
             poses.push(now);
         }
-        Record { dt: self.dt, poses, contacts }
+        Record { dt: self.dt, poses, contacts, scans }
     }
 }
 

@@ -6,8 +6,9 @@
 //! ([`outline::Outline`]: a real-looking outline sized from published distributions) and its
 //! planned motion ([`motion::Motion`]: Ruckig speed and lane-change profiles along a route with
 //! bicycle-model headings, a parked pose, or interpolated samples). [`Episode::run`] steps a
-//! [`world::World`] (kinematic rapier bodies, collision events) with a fixed step and returns
-//! the [`Record`] of every pose and contact. Nothing reads a clock; the same scenario, seed and
+//! [`world::World`] (kinematic rapier bodies, collision events) with a fixed step, scans it with
+//! the [`lidar::LidarModel`] (rays through rapier's query pipeline) and returns the [`Record`] of
+//! every pose, contact and scan. Nothing reads a clock; the same scenario, seed and
 //! episode give the same record, bit for bit.
 //!
 //! # Example
@@ -34,6 +35,7 @@
 
 mod episode;
 mod error;
+pub mod lidar;
 pub mod motion;
 pub mod outline;
 pub mod road;

@@ -200,6 +200,11 @@ impl RoadMap {
         self.lanes.get(id).map(|(path, _)| path)
     }
 
+    /// Every lane: id, reference line and width, in id order.
+    pub fn lanes(&self) -> impl Iterator<Item = (&str, &Path, f64)> {
+        self.lanes.iter().map(|(id, (path, width))| (id.as_str(), path, *width))
+    }
+
     /// A lane's width, metres.
     pub fn width(&self, id: &str) -> Option<f64> {
         self.lanes.get(id).map(|(_, width)| *width)

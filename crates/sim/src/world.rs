@@ -10,7 +10,7 @@
 //! come within a margin.
 
 use crate::outline::Outline;
-use egolab_geom::Pose2;
+use egolab_geom::{Pose2, Vec2};
 use rapier2d_f64::prelude::*;
 use std::sync::Mutex;
 
@@ -115,6 +115,28 @@ impl World {
             users,
             enabled,
         }
+    }
+
+    /// The first outline hit by the ray from `origin` along `direction` (a unit vector) within
+    /// `max_range`, ignoring user `exclude` (the sensor's own body): the user and the distance.
+    pub fn cast_ray(
+        &self,
+        origin: Vec2,
+        direction: Vec2,
+        max_range: f64,
+        exclude: usize,
+    ) -> Option<(usize, f64)> {
+        let filter = QueryFilter::new().exclude_rigid_body(self.users[exclude].0);
+        let query = self.broad_phase.as_query_pipeline(
+            self.narrow_phase.query_dispatcher(),
+            &self.bodies,
+            &self.colliders,
+            filter,
+        );
+        let ray = Ray::new(Vector::new(origin.x, origin.y), Vector::new(direction.x, direction.y));
+        query.cast_ray(&ray, max_range, true).and_then(|(handle, toi)| {
+            self.colliders.get(handle).map(|c| (c.user_data as usize, toi))
+        })
     }
 
     /// Place every user (`None`: not in the world now) and return the contacts that began,

@@ -1,11 +1,15 @@
 //! From an episode's record to `egolab.frames/1` frames: the ego's and each object's poses at
-//! the evaluation times, ground truth within the sensor's range, and what the perception
-//! model reports.
+//! the evaluation times, ground truth as a labelled data set has it (objects the lidar's
+//! latest scan hit at least `min_points` times), and what the perception model reports.
 
-use egolab_geom::{Box2, Polygon, Pose2, Vec2};
+use egolab_geom::{Box2, PointSet, Polygon, Pose2, Vec2};
 use egolab_metrics::{Boundary, Detection, DetectionShape, Ego, Frame, GroundTruth, TimedPose};
-use egolab_scenario::{PerceptionModel, Scenario, VehicleKind, whole_multiple};
+use egolab_scenario::{
+    BoundarySource, GroundTruth as GroundTruthLabels, PerceptionModel, Scenario, VehicleKind,
+    whole_multiple,
+};
 use egolab_sim::{Actor, Episode, Record};
+use std::collections::BTreeMap;
 
 /// The class a type is evaluated as (the Waymo Open Dataset's classes, as the paper uses).
 pub fn class(kind: VehicleKind) -> &'static str {
@@ -47,6 +51,11 @@ impl Cadence {
     }
 }
 
+/// Steps between perception frames.
+pub fn frame_steps(scenario: &Scenario) -> usize {
+    Cadence::new(scenario).frame_steps
+}
+
 /// The frames of one episode, named `{name}/ep{episode}/t{time}`.
 pub fn episode_frames(
     scenario: &Scenario,
@@ -58,6 +67,8 @@ pub fn episode_frames(
     let cadence = Cadence::new(scenario);
     let (ego, objects) = episode.actors.split_first().expect("the ego is always first");
     let (ego_length, ego_width) = ego.outline.tight_size();
+    let aggregated = (scenario.ground_truth.boundary == BoundarySource::Points)
+        .then(|| aggregate(record, episode.actors.len(), scenario.ground_truth.points_cell));
     (0..cadence.n_frames)
         .map(|frame_idx| {
             let step = frame_idx * cadence.frame_steps;
@@ -71,18 +82,25 @@ pub fn episode_frames(
             };
             let ego_poses = future(0);
             let ego_at = ego_poses[0].pose.position;
+            let hits = hits_per_user(record, step, episode.actors.len());
+            let labels = &scenario.ground_truth;
             let mut ground_truth = Vec::new();
             for (idx, object) in objects.iter().enumerate() {
-                let Some(pose) = record.poses[step][idx + 1] else { continue };
-                if (pose.position - ego_at).length() > scenario.lidar.range {
+                let user = idx + 1;
+                let Some(pose) = record.poses[step][user] else { continue };
+                let seen = if labels.min_points == 0 {
+                    (pose.position - ego_at).length() <= scenario.lidar.range
+                } else {
+                    hits[user] >= labels.min_points
+                };
+                if !seen {
                     continue;
                 }
-                ground_truth.push(labelled(
-                    object,
-                    pose,
-                    scenario.ground_truth.box_margin,
-                    future(idx + 1),
-                ));
+                let boundary = match &aggregated {
+                    None => object.outline.polygon.vertices(),
+                    Some(points) => &points[user][..],
+                };
+                ground_truth.push(labelled(object, pose, labels, boundary, future(user)));
             }
             let detections = perceive(&scenario.perception.model, &ground_truth);
             let id = format!("{name}/ep{episode_idx}/t{:.2}", step as f64 * record.dt);
@@ -97,17 +115,54 @@ pub fn episode_frames(
         .collect()
 }
 
+/// How many hits each user has in the latest scan taken at or before `step`.
+fn hits_per_user(record: &Record, step: usize, n_users: usize) -> Vec<u64> {
+    let mut counts = vec![0; n_users];
+    let latest = record.scans.partition_point(|scan| scan.step as usize <= step);
+    if let Some(scan) = latest.checked_sub(1).map(|idx| &record.scans[idx]) {
+        for hit in &scan.hits {
+            counts[hit.user] += 1;
+        }
+    }
+    counts
+}
+
+/// Every user's hits over the whole episode, in its own frame (the paper's aggregated
+/// ground-truth shape, §3), thinned to the first point in each `cell`-sided square.
+pub fn aggregate(record: &Record, n_users: usize, cell: f64) -> Vec<Vec<Vec2>> {
+    let mut cells: Vec<BTreeMap<(i64, i64), Vec2>> = vec![BTreeMap::new(); n_users];
+    for scan in &record.scans {
+        for hit in &scan.hits {
+            let Some(pose) = record.poses[scan.step as usize][hit.user] else { continue };
+            let local = pose.to_local(hit.point);
+            let key = ((local.x / cell).floor() as i64, (local.y / cell).floor() as i64);
+            cells[hit.user].entry(key).or_insert(local);
+        }
+    }
+    cells.into_iter().map(|points| points.into_values().collect()).collect()
+}
+
 /// An object as a labeller would box it: the outline's tight box plus the margin on every
-/// side, and the outline itself as the true shape.
-fn labelled(object: &Actor, pose: Pose2, margin: f64, poses: Vec<TimedPose>) -> GroundTruth {
+/// side; its true shape is `boundary` (in its own frame): the outline's vertices, or its
+/// aggregated lidar points.
+fn labelled(
+    object: &Actor,
+    pose: Pose2,
+    labels: &GroundTruthLabels,
+    boundary: &[Vec2],
+    poses: Vec<TimedPose>,
+) -> GroundTruth {
     let (length, width) = object.outline.tight_size();
+    let margin = labels.box_margin;
     let bbox = Box2::new(pose.position, length + 2.0 * margin, width + 2.0 * margin, pose.theta)
         .expect("sizes are positive and poses finite");
-    let outline: Vec<Vec2> =
-        object.outline.polygon.vertices().iter().map(|v| pose.to_world(*v)).collect();
-    // A rigid motion keeps a simple polygon simple; should rounding ever break that, the box
-    // stands for the shape, as eval-format.md allows.
-    let boundary = Polygon::new(&outline).ok().map(Boundary::Polygon);
+    let world: Vec<Vec2> = boundary.iter().map(|v| pose.to_world(*v)).collect();
+    // A rigid motion keeps a simple polygon simple; should rounding ever break that, or an
+    // object have no points, the box stands for the shape, as eval-format.md allows.
+    let boundary = match labels.boundary {
+        BoundarySource::Outline => Polygon::new(&world).ok().map(Boundary::Polygon),
+        BoundarySource::Points => PointSet::new(world).ok().map(Boundary::Points),
+    };
     GroundTruth {
         id: object.id.clone(),
         class: Some(class(object.outline.kind).to_owned()),

@@ -28,11 +28,11 @@
 //! // Frames at 0, 0.1, ..., 1.0 s, each with the lead car as ground truth and detection.
 //! assert_eq!(out.frames.len(), 11);
 //! assert_eq!(out.pairs.len(), 11);
-//! # Ok::<(), egolab_scenario::ScenarioError>(())
+//! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 #![warn(missing_docs)]
 
 pub mod frames;
 mod run;
 
-pub use run::{Collision, RunOptions, RunOutput, check, run};
+pub use run::{Collision, RunError, RunOptions, RunOutput, check, run};

@@ -1,11 +1,32 @@
 //! A run: every episode of a scenario simulated (in parallel, results in episode order),
 //! turned into frames and scored.
 
-use crate::frames::episode_frames;
+use crate::frames::{episode_frames, frame_steps};
 use egolab_metrics::{Config, Evaluation, Frame, PairResult, Report};
+use egolab_record::{RecordError, Recording};
 use egolab_scenario::{Draw, Problem, Scenario, ScenarioError, ScenarioFile};
 use egolab_sim::Episode;
 use rayon::prelude::*;
+
+/// Why a run failed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum RunError {
+    /// The scenario is invalid (located in the file).
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// The recording could not be written.
+    #[error("recording the episode")]
+    Record(#[source] RecordError),
+    /// `--record-episode` names an episode the run does not have.
+    #[error("cannot record episode {wanted}: the run has {episodes} (numbered from 0)")]
+    NoSuchEpisode {
+        /// The episode asked for.
+        wanted: u64,
+        /// How many there are.
+        episodes: u64,
+    },
+}
 
 /// Overrides of the file's own episode count and seed.
 #[derive(Clone, Copy, Debug, Default)]
@@ -14,6 +35,8 @@ pub struct RunOptions {
     pub episodes: Option<u64>,
     /// The seed (default: the file's).
     pub seed: Option<u64>,
+    /// Record this episode as MCAP ([`RunOutput::recording`]).
+    pub record: Option<u64>,
 }
 
 /// A collision rapier reported.
@@ -46,6 +69,8 @@ pub struct RunOutput {
     pub pairs: Vec<(String, String, PairResult)>,
     /// The metric configuration used.
     pub config: Config,
+    /// The MCAP bytes of the episode `RunOptions::record` named.
+    pub recording: Option<Vec<u8>>,
 }
 
 /// Check `file` as far as can be without stepping a world: every episode resolved and planned
@@ -77,15 +102,32 @@ fn plan(
 
 /// Run `file`. Problems only the simulator can see (a stop that cannot be made, a route that
 /// runs out) are located in the file like the reader's own.
-pub fn run(file: &ScenarioFile, options: RunOptions) -> Result<RunOutput, ScenarioError> {
+pub fn run(file: &ScenarioFile, options: RunOptions) -> Result<RunOutput, RunError> {
     let seed = options.seed.unwrap_or(file.seed());
     let episodes = options.episodes.unwrap_or(file.episodes());
     let name = file.name();
+    if let Some(wanted) = options.record.filter(|e| *e >= episodes) {
+        return Err(RunError::NoSuchEpisode { wanted, episodes });
+    }
     let simulated: Vec<_> = (0..episodes)
         .into_par_iter()
-        .map(|episode_idx| -> Result<_, ScenarioError> {
+        .map(|episode_idx| -> Result<_, RunError> {
             let (scenario, episode) = plan(file, seed, episode_idx)?;
             let record = episode.run();
+            let frames = episode_frames(&scenario, &name, episode_idx, &episode, &record);
+            let config = Config::default();
+            let recording = (options.record == Some(episode_idx))
+                .then(|| {
+                    egolab_record::write_mcap(&Recording {
+                        episode: &episode,
+                        record: &record,
+                        frames: &frames,
+                        frame_steps: frame_steps(&scenario),
+                        ego_scale: config.ego_scale,
+                    })
+                })
+                .transpose()
+                .map_err(RunError::Record)?;
             let collisions: Vec<Collision> = record
                 .contacts
                 .iter()
@@ -98,14 +140,16 @@ pub fn run(file: &ScenarioFile, options: RunOptions) -> Result<RunOutput, Scenar
                     ),
                 })
                 .collect();
-            Ok((episode_frames(&scenario, &name, episode_idx, &episode, &record), collisions))
+            Ok((frames, collisions, recording))
         })
         .collect::<Result<_, _>>()?;
     let config = Config::default();
     let mut evaluation =
         Evaluation::new(config.clone()).expect("the default configuration is valid");
     let (mut frames, mut collisions, mut pairs) = (Vec::new(), Vec::new(), Vec::new());
-    for (episode_frames, episode_collisions) in simulated {
+    let mut recording = None;
+    for (episode_frames, episode_collisions, episode_recording) in simulated {
+        recording = recording.or(episode_recording);
         for frame in &episode_frames {
             for result in evaluation.add_frame(frame) {
                 pairs.push((
@@ -127,5 +171,6 @@ pub fn run(file: &ScenarioFile, options: RunOptions) -> Result<RunOutput, Scenar
         report: evaluation.finish(),
         pairs,
         config,
+        recording,
     })
 }

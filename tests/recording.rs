@@ -1,0 +1,89 @@
+//! `egolab run --record`: an MCAP file that the Python `mcap` package (the reference reader,
+//! pinned in the test venv) reads with CRC checks, with Foxglove schema names, the expected
+//! topics and message counts, and time stamps that never go back.
+
+use crate::support::{python::python, root, scratch};
+use std::process::Command;
+
+/// Reads an MCAP file and prints, as JSON: per topic its schema name, encodings, message
+/// count and whether log times never decrease; the whole file's time order; the entity ids
+/// of the first `/scene` message; and the point count of the first `/lidar` message.
+const READER: &str = r#"
+import base64, json, sys
+from mcap.reader import make_reader
+topics, times, first_scene, first_cloud = {}, [], None, None
+with open(sys.argv[1], "rb") as f:
+    reader = make_reader(f, validate_crcs=True)
+    for schema, channel, message in reader.iter_messages(log_time_order=False):
+        t = topics.setdefault(channel.topic, {"schema": schema.name, "schema_encoding": schema.encoding,
+            "message_encoding": channel.message_encoding, "count": 0, "monotonic": True, "last": -1})
+        t["count"] += 1
+        t["monotonic"] &= message.log_time >= t["last"]
+        t["last"] = message.log_time
+        times.append(message.log_time)
+        body = json.loads(message.data)
+        if channel.topic == "/scene" and first_scene is None:
+            first_scene = sorted(e["id"] for e in body["entities"])
+        if channel.topic == "/lidar" and first_cloud is None:
+            first_cloud = len(base64.b64decode(body["data"])) // body["point_stride"]
+print(json.dumps({"topics": topics, "file_monotonic": times == sorted(times), "first_scene": first_scene, "first_cloud": first_cloud}))
+"#;
+
+#[test]
+fn a_recording_reads_back_with_the_mcap_package_and_is_byte_identical_on_rerun() {
+    let dir = scratch("recording");
+    let scenario = root().join("scenarios/cut-in.toml");
+    for (name, threads) in [("a", "1"), ("b", "2")] {
+        let out = Command::new(env!("CARGO_BIN_EXE_egolab"))
+            .arg("run")
+            .arg(&scenario)
+            .args(["--out", name, "--record", &format!("{name}/run.mcap")])
+            .env("RAYON_NUM_THREADS", threads)
+            .current_dir(&dir)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    }
+    let a = std::fs::read(dir.join("a/run.mcap")).unwrap();
+    assert!(a == std::fs::read(dir.join("b/run.mcap")).unwrap(), "reruns differ");
+
+    let out =
+        Command::new(python()).args(["-c", READER]).arg(dir.join("a/run.mcap")).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let topic = |name: &str| &report["topics"][name];
+    // Episode 0 of cut-in: frames every 0.1 s for 10 s (101), scans every 0.1 s over the whole
+    // 20 s run (201), the road once.
+    for (name, schema, count) in [
+        ("/road", "foxglove.SceneUpdate", 1),
+        ("/scene", "foxglove.SceneUpdate", 101),
+        ("/lidar", "foxglove.PointCloud", 201),
+        ("/stats", "egolab.FrameStats", 101),
+    ] {
+        assert_eq!(topic(name)["schema"], schema, "{name}: {report}");
+        assert_eq!(topic(name)["count"], count, "{name}: {report}");
+        assert_eq!(topic(name)["schema_encoding"], "jsonschema");
+        assert_eq!(topic(name)["message_encoding"], "json");
+        assert_eq!(topic(name)["monotonic"], true, "{name}");
+    }
+    assert_eq!(report["topics"].as_object().unwrap().len(), 4);
+    assert_eq!(report["file_monotonic"], true);
+    // The first frame shows every user's outline and the scaled ego collision box.
+    let ids: Vec<&str> =
+        report["first_scene"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
+    for id in [
+        "ego/collision-box",
+        "outline/ego",
+        "outline/cutter",
+        "outline/lead",
+        "outline/truck",
+        "outline/van",
+    ] {
+        assert!(ids.contains(&id), "{id} missing from {ids:?}");
+    }
+    assert!(
+        ids.iter().any(|id| id.starts_with("ground-truth/"))
+            && ids.iter().any(|id| id.starts_with("detection/"))
+    );
+    assert!(report["first_cloud"].as_u64().unwrap() > 100, "{report}");
+}
