@@ -52,12 +52,12 @@ fn a_recording_reads_back_with_the_mcap_package_and_is_byte_identical_on_rerun()
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let topic = |name: &str| &report["topics"][name];
-    // Episode 0 of cut-in: frames every 0.1 s for 10 s (101), scans every 0.1 s over the whole
-    // 20 s run (201), the road once.
+    // Episode 0 of cut-in: frames and scans every 0.1 s from 0 to 10 s (101 each), the road
+    // once.
     for (name, schema, count) in [
         ("/road", "foxglove.SceneUpdate", 1),
         ("/scene", "foxglove.SceneUpdate", 101),
-        ("/lidar", "foxglove.PointCloud", 201),
+        ("/lidar", "foxglove.PointCloud", 101),
         ("/stats", "egolab.FrameStats", 101),
     ] {
         assert_eq!(topic(name)["schema"], schema, "{name}: {report}");

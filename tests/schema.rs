@@ -11,9 +11,9 @@ fn assert_shipped_schema_is_generated(format: &str) {
     assert!(out.status.success());
     let shipped =
         std::fs::read_to_string(root().join(format!("docs/{format}.schema.json"))).unwrap();
-    assert_eq!(
-        text(&out).0,
-        shipped,
+    // Not assert_eq: the two documents are long; the command to regenerate says it all.
+    assert!(
+        text(&out).0 == shipped,
         "docs/{format}.schema.json is stale: run `cargo run -- schema {format} > docs/{format}.schema.json`"
     );
 }

@@ -8,4 +8,5 @@ mod cli_run;
 mod iou_oracle;
 mod metrics_oracle;
 mod recording;
+mod scenario_library;
 mod schema;

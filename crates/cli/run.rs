@@ -4,7 +4,7 @@ use crate::{eval, exit, output, summary};
 use anyhow::Context;
 use egolab_frames::NamedPair;
 use egolab_scenario::ScenarioFile;
-use egolab_study::{RunOptions, RunOutput};
+use egolab_study::{RunError, RunOptions, RunOutput};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -22,8 +22,9 @@ pub fn run(args: &RunArgs) -> anyhow::Result<u8> {
             .num_threads(jobs as usize)
             .build()
             .context("starting the worker threads")?
-            .install(|| egolab_study::run(&file, options))?,
-        None => egolab_study::run(&file, options)?,
+            .install(|| egolab_study::run(&file, options))
+            .map_err(unwrap_scenario)?,
+        None => egolab_study::run(&file, options).map_err(unwrap_scenario)?,
     };
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
@@ -61,6 +62,14 @@ pub fn run(args: &RunArgs) -> anyhow::Result<u8> {
         args.out.display()
     );
     Ok(exit::OK)
+}
+
+/// A bad scenario as itself, so that the exit code and the problem list see it.
+fn unwrap_scenario(err: RunError) -> anyhow::Error {
+    match err {
+        RunError::Scenario(scenario) => scenario.into(),
+        other => other.into(),
+    }
 }
 
 /// The run's summary.md: what ran, the collisions rapier reported, the metrics table.

@@ -54,8 +54,8 @@ pub enum Segment {
     /// A circular arc: `{ arc = { radius = 30.0, angle = 1.5708 } }`.
     Arc(ArcSegment),
     /// A polyline through these points (the current end is its implicit first vertex):
-    /// `{ polyline = [[10.0, 0.5], [20.0, 2.0]] }`. Headings jump at its vertices; the bicycle
-    /// model smooths the vehicles' headings over them.
+    /// `{ polyline = [[10.0, 0.5], [20.0, 2.0]] }`. Headings jump at its vertices, and so do
+    /// those of vehicles following it: use arcs for smooth curves.
     Polyline(Vec<[f64; 2]>),
 }
 

@@ -13,7 +13,7 @@ pub struct Scenario {
     pub name: Option<String>,
     /// What the scenario is for.
     pub description: Option<String>,
-    /// The seed of every random draw (sweeps, vehicle sizes, later sensor noise); default 0.
+    /// The seed of every random draw (sweeps, vehicle sizes, lidar noise); default 0.
     #[serde(default)]
     pub seed: u64,
     /// How many episodes a run has (default 1).
@@ -157,7 +157,7 @@ pub struct GroundTruth {
     #[serde(default = "default_min_points")]
     pub min_points: u64,
     /// The ground truth's true shape: the exact outline, or the paper's surrogate, the
-    /// object's lidar points of the whole episode aggregated in its own frame.
+    /// object's lidar points of every perception frame aggregated in its own frame.
     #[serde(default)]
     pub boundary: BoundarySource,
     /// Aggregated points are thinned to one per square cell of this side, metres

@@ -1,5 +1,6 @@
 //! Simulation speed: one 20 s episode (400 steps of 0.05 s) of 30 road users on a four-lane
-//! road, planned then stepped through rapier; no lidar. Throughput is in steps per second:
+//! road, planned then stepped through rapier, without lidar; and `scenarios/dense-urban.toml`
+//! (32 road users) with its lidar. Throughput is in steps per second:
 //! simulated seconds per wall second are that times 0.05 (issue 3 asks for 1000x real time,
 //! i.e. 20,000 steps/s, on one core).
 
@@ -41,14 +42,24 @@ fn scenario() -> String {
 fn bench(c: &mut Criterion) {
     let file = ScenarioFile::from_source(Source::new("bench.toml", scenario())).unwrap();
     let scenario = file.resolve(Draw::Episode { seed: 0, episode: 0 }).unwrap();
-    let episode = Episode::new(&scenario, 0, 0).unwrap();
+    let mut episode = Episode::new(&scenario, 0, 0).unwrap();
     assert_eq!(episode.actors.len(), 30);
+    episode.lidar = None;
     let mut group = c.benchmark_group("sim");
     group.throughput(Throughput::Elements(episode.steps));
     group.bench_function("run_20s_30_users", |b| b.iter(|| black_box(episode.run())));
     group.bench_function("plan_30_users", |b| {
         b.iter(|| black_box(Episode::new(&scenario, 0, 0).unwrap()))
     });
+
+    // dense-urban with its lidar (1800 rays, 10 scans a second): issue 4 asks for 200x real
+    // time, i.e. 4,000 steps/s.
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/dense-urban.toml");
+    let file = ScenarioFile::load(std::path::Path::new(path)).unwrap();
+    let scenario = file.resolve(Draw::Episode { seed: file.seed(), episode: 0 }).unwrap();
+    let episode = Episode::new(&scenario, file.seed(), 0).unwrap();
+    group.throughput(Throughput::Elements(episode.steps));
+    group.bench_function("run_dense_urban_with_lidar", |b| b.iter(|| black_box(episode.run())));
     group.finish();
 }
 

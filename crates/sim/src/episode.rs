@@ -126,6 +126,7 @@ impl Episode {
             rays: (std::f64::consts::TAU / lidar.resolution).round() as usize,
             every_steps: whole_multiple(1.0 / lidar.rate, timing.dt)
                 .expect("checked by the reader"),
+            until_step: (timing.duration / timing.dt + 1e-9).floor() as u64,
             range_noise: lidar.range_noise,
             dropout: lidar.dropout,
             mount: Vec2::new(lidar.mount.x, lidar.mount.y),
@@ -148,6 +149,7 @@ impl Episode {
     pub fn run(&self) -> Record {
         let outlines: Vec<&Outline> = self.actors.iter().map(|a| &a.outline).collect();
         let mut world = World::new(&outlines);
+        let polygons: Vec<&egolab_geom::Polygon> = outlines.iter().map(|o| &o.polygon).collect();
         let mut poses = Vec::with_capacity(self.steps as usize + 1);
         let mut contacts = Vec::new();
         let mut scans = Vec::new();
@@ -157,10 +159,11 @@ impl Episode {
             let t = step as f64 * self.dt;
             let now: Vec<Option<Pose2>> = self.actors.iter().map(|a| a.motion.pose_at(t)).collect();
             contacts.extend(world.step(&now).into_iter().map(|contact| (step, contact)));
-            if let (Some(lidar), Some(ego)) = (&self.lidar, now[0])
+            if let Some(lidar) = &self.lidar
                 && step % lidar.every_steps == 0
+                && step <= lidar.until_step
             {
-                scans.push(lidar.scan(&world, step, ego, &mut rng));
+                scans.push(lidar.scan(&world, step, &now, &polygons, &mut rng));
             }
             poses.push(now);
         }

@@ -2,7 +2,7 @@
 //! so occlusion is real and every hit knows the road user it landed on.
 
 use crate::world::World;
-use egolab_geom::{Pose2, Vec2};
+use egolab_geom::{Polygon, Pose2, Vec2};
 use egolab_scenario::draw;
 use rand_chacha::ChaCha8Rng;
 
@@ -15,6 +15,9 @@ pub struct LidarModel {
     pub rays: usize,
     /// A scan every this many steps, from step 0.
     pub every_steps: u64,
+    /// The last step scanned: the last perception frame's. Scans are what frames see (and
+    /// what ground truth aggregates); the rest of the run only provides future poses.
+    pub until_step: u64,
     /// Standard deviation of the range noise, metres.
     pub range_noise: f64,
     /// Probability a ray returns nothing.
@@ -44,27 +47,168 @@ pub struct Scan {
 }
 
 impl LidarModel {
-    /// Scan `world` from the ego at `ego` (user 0). Noise and dropout draw from `rng` in ray
-    /// order, two normal uniforms and one dropout uniform per ray, whether it hits or not, so
-    /// a ray's draws do not depend on what the others hit.
-    pub fn scan(&self, world: &World, step: u64, ego: Pose2, rng: &mut ChaCha8Rng) -> Scan {
+    /// Scan `world` from the ego (user 0, at `poses[0]`); `outlines[i]` is user `i`'s outline.
+    ///
+    /// Rays that cannot hit anything are not cast: each user's outline covers an interval of
+    /// bearings from the sensor, and only rays inside some interval go to rapier, each no
+    /// longer than the farthest outline covering it (the query pipeline's cost grows with the
+    /// ray's length). Rays hit each user's lidar surface, its outline as a polyline, where
+    /// parry's ray cast is exact (see [`World`]). Noise and dropout are drawn from `rng` for
+    /// each return, in ray order.
+    pub fn scan(
+        &self,
+        world: &World,
+        step: u64,
+        poses: &[Option<Pose2>],
+        outlines: &[&Polygon],
+        rng: &mut ChaCha8Rng,
+    ) -> Scan {
+        let ego = poses[0].expect("the ego is in the world");
         let origin = ego.to_world(self.mount);
-        let noisy = self.range_noise > 0.0 || self.dropout > 0.0;
+        let rings: Vec<Option<Vec<Vec2>>> = poses
+            .iter()
+            .zip(outlines)
+            .enumerate()
+            .map(|(user, (pose, outline))| {
+                let pose = pose.filter(|_| user != 0)?;
+                // One sine and cosine per user, not per vertex.
+                let (u, p) = (pose.heading(), pose.position);
+                Some(outline.vertices().iter().map(|v| p + u * v.x + u.perp() * v.y).collect())
+            })
+            .collect();
+        let reach = self.coverage(origin, ego.theta, &rings);
+        let step_angle = std::f64::consts::TAU / self.rays as f64;
         let mut hits = Vec::new();
-        for ray in 0..self.rays {
-            let angle = ego.theta + std::f64::consts::TAU * ray as f64 / self.rays as f64;
-            let direction = Vec2::from_angle(angle);
+        for (ray, &max_range) in reach.iter().enumerate() {
+            if max_range <= 0.0 {
+                continue;
+            }
+            let direction = Vec2::from_angle(ego.theta + step_angle * ray as f64);
+            let Some((user, distance)) = world.cast_ray(origin, direction, max_range, 0) else {
+                continue;
+            };
+            let noisy = self.range_noise > 0.0 || self.dropout > 0.0;
             let (noise, dropped) = if noisy {
                 (self.range_noise * draw::standard_normal(rng), draw::unit(rng) < self.dropout)
             } else {
                 (0.0, false)
             };
-            if let Some((user, distance)) = world.cast_ray(origin, direction, self.range, 0)
-                && !dropped
-            {
+            if !dropped {
                 hits.push(Hit { user, point: origin + direction * (distance + noise).max(0.0) });
             }
         }
         Scan { step, origin, hits }
+    }
+
+    /// For each ray, how far it needs to reach (capped at the range), or 0 when it can hit
+    /// nothing: the nearest "farthest vertex" of the outlines it certainly crosses, else the
+    /// largest of those it may graze.
+    fn coverage(&self, origin: Vec2, heading: f64, rings: &[Option<Vec<Vec2>>]) -> Vec<f64> {
+        let n = self.rays as i64;
+        let step_angle = std::f64::consts::TAU / self.rays as f64;
+        let mut reach = vec![Reach { blocked_at: f64::INFINITY, may_hit_within: 0.0 }; self.rays];
+        for ring in rings.iter().flatten() {
+            let (mut nearest, mut farthest) = (f64::INFINITY, 0.0_f64);
+            for v in ring {
+                let d = (*v - origin).length();
+                nearest = nearest.min(d);
+                farthest = farthest.max(d);
+            }
+            if nearest > self.range {
+                continue;
+            }
+            // Bearings relative to the first vertex's, unwrapped: an outline that does not
+            // contain the sensor spans less than half a turn from any of its points.
+            // The extremes are found by a pseudo-angle (monotone in the angle, no atan2), and
+            // only they are turned into angles.
+            let base = ring[0] - origin;
+            let base_angle = base.y.atan2(base.x);
+            let relative = |v: &Vec2| {
+                let w = *v - origin;
+                (base.dot(w), base.cross(w))
+            };
+            let (mut lo, mut hi) = ((0.0, ring[0]), (0.0, ring[0]));
+            for v in ring {
+                let (x, y) = relative(v);
+                let pseudo = pseudo_angle(x, y);
+                if pseudo < lo.0 {
+                    lo = (pseudo, *v);
+                }
+                if pseudo > hi.0 {
+                    hi = (pseudo, *v);
+                }
+            }
+            let angle = |v: &Vec2| {
+                let (x, y) = relative(v);
+                y.atan2(x)
+            };
+            let (lo, hi) = (angle(&lo.1), angle(&hi.1));
+            // Ray k points at heading + k * step; one ray of slack on each side for rounding.
+            let (from, to) = (
+                (base_angle + lo - heading) / step_angle,
+                (base_angle + hi - heading) / step_angle,
+            );
+            let first = from.floor() as i64 - 1;
+            let last = (to.ceil() as i64 + 1).min(first + n - 1);
+            let far = (farthest + 1e-6).min(self.range);
+            // A ray strictly inside the bearings of a closed outline crosses it (the bearings
+            // of a connected set form an interval, its ends at vertices), so its first return
+            // is no farther than that outline's farthest vertex. Rays at the edges, within
+            // rounding, only know they may hit it.
+            let margin = 1e-9 / step_angle;
+            for k in first..=last {
+                let slot = &mut reach[k.rem_euclid(n) as usize];
+                if from + margin < k as f64 && (k as f64) < to - margin {
+                    slot.blocked_at = slot.blocked_at.min(far);
+                } else {
+                    slot.may_hit_within = slot.may_hit_within.max(far);
+                }
+            }
+        }
+        reach
+            .into_iter()
+            .map(
+                |slot| {
+                    if slot.blocked_at.is_finite() { slot.blocked_at } else { slot.may_hit_within }
+                },
+            )
+            .collect()
+    }
+}
+
+/// What a ray knows of the outlines in its bearing.
+#[derive(Clone, Copy)]
+struct Reach {
+    /// The smallest farthest-vertex distance of an outline the ray certainly crosses.
+    blocked_at: f64,
+    /// The largest farthest-vertex distance of an outline the ray may graze.
+    may_hit_within: f64,
+}
+
+/// A number that grows with the angle of (x, y) over (-pi, pi], without trigonometry: the
+/// "diamond angle", in (-2, 2].
+fn pseudo_angle(x: f64, y: f64) -> f64 {
+    let r = y / (x.abs() + y.abs()).max(f64::MIN_POSITIVE);
+    if x >= 0.0 {
+        r
+    } else if y >= 0.0 {
+        2.0 - r
+    } else {
+        -2.0 - r
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_pseudo_angle_grows_with_the_angle() {
+        let angles: Vec<f64> = (0..720)
+            .map(|k| -std::f64::consts::PI + (k as f64 + 0.5) * std::f64::consts::TAU / 720.0)
+            .collect();
+        let pseudo: Vec<f64> = angles.iter().map(|a| pseudo_angle(a.cos(), a.sin())).collect();
+        assert!(pseudo.windows(2).all(|w| w[0] < w[1]), "not increasing");
+        assert_eq!(pseudo_angle(1.0, 0.0), 0.0);
     }
 }

@@ -32,7 +32,8 @@ pub struct World {
     narrow_phase: NarrowPhase,
     islands: IslandManager,
     pipeline: CollisionPipeline,
-    users: Vec<(RigidBodyHandle, ColliderHandle)>,
+    /// Each user's body, contact collider and lidar surface.
+    users: Vec<(RigidBodyHandle, [ColliderHandle; 2])>,
     enabled: Vec<bool>,
 }
 
@@ -101,7 +102,21 @@ impl World {
                     .enabled(false)
                     .build();
                 let collider = colliders.insert_with_parent(collider, body, &mut bodies);
-                (body, collider)
+                // What the lidar sees: the outline ring as a closed polyline, a sensor that
+                // takes part in no contact. Parry casts rays at segments in closed form, where
+                // the convex parts above go through GJK (slower, and about 0.1 mm short).
+                let ring: Vec<Vector> =
+                    outline.polygon.vertices().iter().map(|p| Vector::new(p.x, p.y)).collect();
+                let n = ring.len() as u32;
+                let segments = (0..n).map(|i| [i, (i + 1) % n]).collect();
+                let surface = ColliderBuilder::polyline(ring, Some(segments))
+                    .sensor(true)
+                    .active_collision_types(ActiveCollisionTypes::empty())
+                    .user_data(idx as u128)
+                    .enabled(false)
+                    .build();
+                let surface = colliders.insert_with_parent(surface, body, &mut bodies);
+                (body, [collider, surface])
             })
             .collect::<Vec<_>>();
         let enabled = vec![false; users.len()];
@@ -117,7 +132,7 @@ impl World {
         }
     }
 
-    /// The first outline hit by the ray from `origin` along `direction` (a unit vector) within
+    /// The first outline (lidar surface) hit by the ray from `origin` along `direction` (a unit vector) within
     /// `max_range`, ignoring user `exclude` (the sensor's own body): the user and the distance.
     pub fn cast_ray(
         &self,
@@ -126,7 +141,7 @@ impl World {
         max_range: f64,
         exclude: usize,
     ) -> Option<(usize, f64)> {
-        let filter = QueryFilter::new().exclude_rigid_body(self.users[exclude].0);
+        let filter = QueryFilter::new().exclude_solids().exclude_rigid_body(self.users[exclude].0);
         let query = self.broad_phase.as_query_pipeline(
             self.narrow_phase.query_dispatcher(),
             &self.bodies,
@@ -143,13 +158,15 @@ impl World {
     /// sorted.
     pub fn step(&mut self, poses: &[Option<Pose2>]) -> Vec<Contact> {
         for (idx, pose) in poses.iter().enumerate() {
-            let (body, collider) = self.users[idx];
+            let (body, handles) = self.users[idx];
             if let Some(pose) = pose {
                 self.bodies[body].set_position(iso(*pose), true);
             }
             if self.enabled[idx] != pose.is_some() {
                 self.enabled[idx] = pose.is_some();
-                self.colliders[collider].set_enabled(pose.is_some());
+                for handle in handles {
+                    self.colliders[handle].set_enabled(pose.is_some());
+                }
             }
         }
         let started = Started::default();

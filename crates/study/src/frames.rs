@@ -127,8 +127,9 @@ fn hits_per_user(record: &Record, step: usize, n_users: usize) -> Vec<u64> {
     counts
 }
 
-/// Every user's hits over the whole episode, in its own frame (the paper's aggregated
-/// ground-truth shape, §3), thinned to the first point in each `cell`-sided square.
+/// Every user's hits in every scan (one per perception frame at the default rates), in its
+/// own frame (the paper's aggregated ground-truth shape, §3), thinned to the first point in
+/// each `cell`-sided square.
 pub fn aggregate(record: &Record, n_users: usize, cell: f64) -> Vec<Vec<Vec2>> {
     let mut cells: Vec<BTreeMap<(i64, i64), Vec2>> = vec![BTreeMap::new(); n_users];
     for scan in &record.scans {
