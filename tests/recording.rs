@@ -5,11 +5,13 @@
 use crate::support::{python::python, root, scratch};
 use std::process::Command;
 
-/// Reads an MCAP file and prints, as JSON: per topic its schema name, encodings, message
+/// Reads an MCAP file, checks the first message of each topic against the JSON Schema its
+/// channel declares, and prints, as JSON: per topic its schema name, encodings, message
 /// count and whether log times never decrease; the whole file's time order; the entity ids
 /// of the first `/scene` message; and the point count of the first `/lidar` message.
 const READER: &str = r#"
 import base64, json, sys
+import jsonschema
 from mcap.reader import make_reader
 topics, times, first_scene, first_cloud = {}, [], None, None
 with open(sys.argv[1], "rb") as f:
@@ -22,6 +24,8 @@ with open(sys.argv[1], "rb") as f:
         t["last"] = message.log_time
         times.append(message.log_time)
         body = json.loads(message.data)
+        if t["count"] == 1:
+            jsonschema.validate(body, json.loads(schema.data))
         if channel.topic == "/scene" and first_scene is None:
             first_scene = sorted(e["id"] for e in body["entities"])
         if channel.topic == "/lidar" and first_cloud is None:
