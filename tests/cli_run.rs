@@ -212,3 +212,76 @@ fn validate_checks_every_file_and_fails_if_one_is_bad() {
     assert!(stderr.contains("bad.toml:9:39: ego.drive.speed: must not be negative"), "{stderr}");
     assert!(stderr.contains("1 of 2 files are invalid"), "{stderr}");
 }
+
+/// BASE with a detector; `preset` is written to `detectors/mine.toml` beside it.
+fn with_detector(dir: &Path, shape: &str, preset: &str) {
+    let scenario = format!(
+        "[perception]\nmodel.detector = {{ preset = \"mine\", shape = \"{shape}\" }}\n{BASE}"
+    );
+    std::fs::write(dir.join("det.toml"), scenario).unwrap();
+    std::fs::create_dir_all(dir.join("detectors")).unwrap();
+    std::fs::write(dir.join("detectors/mine.toml"), preset).unwrap();
+}
+
+#[test]
+fn every_shape_of_a_shipped_detector_runs_deterministically_into_valid_frames() {
+    let preset =
+        std::fs::read_to_string(root().join("scenarios/detectors/pvrcnn-like.toml")).unwrap();
+    for shape in ["box", "cvc", "starpoly", "starpoly-fit"] {
+        let dir = scratch("detector-run");
+        with_detector(&dir, shape, &preset);
+        for (out, threads) in [("a", "1"), ("b", "2")] {
+            let res = run_in(&dir, "det.toml", out, threads, &[]);
+            assert!(res.status.success(), "{shape}: {}", text(&res).1);
+        }
+        assert!(
+            outputs(&dir.join("a")) == outputs(&dir.join("b")),
+            "{shape}: 1 and 2 threads differ"
+        );
+        let eval = egolab(&dir, &["eval", "a/frames.json"]);
+        assert!(eval.status.success(), "{shape}: {}", text(&eval).1);
+        let frames: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.join("a/frames.json")).unwrap()).unwrap();
+        let with_boundary = frames["frames"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .flat_map(|f| f["detections"].as_array().unwrap())
+            .filter(|d| d.get("boundary").is_some())
+            .count();
+        // Box-only detections carry no boundary; the others report their shape.
+        assert_eq!(with_boundary > 0, shape != "box", "{shape}: {with_boundary}");
+    }
+}
+
+#[test]
+fn a_bad_preset_parameter_is_located_in_the_preset_file() {
+    let dir = scratch("bad-preset");
+    with_detector(&dir, "box", "[box]\nrange_sd = -0.1\n");
+    let out = egolab(&dir, &["validate", "det.toml"]);
+    let (_, stderr) = text(&out);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("detectors/mine.toml:2:12: box.range_sd: must not be negative, found -0.1"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn an_unknown_preset_field_and_a_missing_preset_are_located() {
+    let dir = scratch("bad-preset-field");
+    with_detector(&dir, "box", "[box]\nrange_sigma = 0.1\n");
+    let (_, stderr) = text(&egolab(&dir, &["validate", "det.toml"]));
+    assert!(
+        stderr.contains("detectors/mine.toml:2:1: box.range_sigma: unknown field `range_sigma`"),
+        "{stderr}"
+    );
+    std::fs::remove_file(dir.join("detectors/mine.toml")).unwrap();
+    let out = egolab(&dir, &["validate", "det.toml"]);
+    let (_, stderr) = text(&out);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("det.toml:2:29: perception.model.detector.preset: cannot read the preset"),
+        "{stderr}"
+    );
+}

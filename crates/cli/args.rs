@@ -32,6 +32,24 @@ pub enum Command {
     /// Episodes run in parallel; the output is the same, byte for byte, for any thread count.
     /// Exit code 2 for a bad scenario, located by file, line, column and field.
     Run(RunArgs),
+    /// Measure the perception models against the paper's Table 2 (mSDE by distance).
+    ///
+    /// Runs the scenario once per representation (pvrcnn-like box, CVC and StarPoly; the
+    /// annotated box, CVC and StarPoly from it) and prints each mSDE cell next to the paper's,
+    /// with the checks of issue 5: every cell within 25%, StarPoly below box in every bucket,
+    /// CVC below box near and above it far. Exit code 1 when a check fails. Use a release
+    /// build: `cargo run --release -- calibrate`.
+    Calibrate {
+        /// The calibration scenario.
+        #[arg(default_value = "scenarios/calibration.toml")]
+        scenario: PathBuf,
+        /// Episodes per representation instead of the file's.
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=100_000))]
+        episodes: Option<u64>,
+        /// Write the report to FILE (atomically) instead of stdout.
+        #[arg(long, value_name = "FILE")]
+        out: Option<PathBuf>,
+    },
     /// Check files without running them: scenario files (*.toml) and frames files (others).
     ///
     /// Every file is checked; the exit code is 2 if any is invalid.

@@ -4,6 +4,8 @@ use egolab_frames::FramesError;
 
 /// Everything went well.
 pub const OK: u8 = 0;
+/// Expectations failed (`egolab calibrate`, later `egolab check`).
+pub const EXPECTATIONS_FAILED: u8 = 1;
 /// Bad input: usage (clap's own code), or invalid files and data.
 pub const BAD_INPUT: u8 = 2;
 /// A bug in egolab: please report it.

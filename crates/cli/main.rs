@@ -30,6 +30,9 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
     match cli.command {
         Command::Eval(args) => eval::eval(&args),
         Command::Run(args) => run::run(&args),
+        Command::Calibrate { scenario, episodes, out } => {
+            run::calibrate(&scenario, episodes, out.as_deref())
+        }
         Command::Validate { files, jobs } => run::validate(&files, jobs.map(|n| n as usize)),
         Command::Schema { format } => {
             let schema = match format {

@@ -16,6 +16,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<u8> {
         episodes: args.episodes,
         seed: args.seed,
         record: args.record.as_ref().map(|_| args.record_episode),
+        detector: None,
     };
     let out = match args.jobs {
         Some(jobs) => rayon::ThreadPoolBuilder::new()
@@ -62,6 +63,17 @@ pub fn run(args: &RunArgs) -> anyhow::Result<u8> {
         args.out.display()
     );
     Ok(exit::OK)
+}
+
+/// `egolab calibrate`: the report, exit code 1 when a check fails.
+pub fn calibrate(scenario: &Path, episodes: Option<u64>, out: Option<&Path>) -> anyhow::Result<u8> {
+    let file = ScenarioFile::load(scenario)?;
+    let calibration =
+        egolab_study::calibration::calibrate(&file, episodes).map_err(unwrap_scenario)?;
+    let text =
+        calibration.render(&scenario.display().to_string(), episodes.unwrap_or(file.episodes()));
+    output::emit(out, |w| w.write_all(text.as_bytes()))?;
+    Ok(if calibration.passed() { exit::OK } else { exit::EXPECTATIONS_FAILED })
 }
 
 /// A bad scenario as itself, so that the exit code and the problem list see it.

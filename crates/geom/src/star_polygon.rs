@@ -112,6 +112,31 @@ mod tests {
     }
 
     #[test]
+    fn the_256_directions_point_at_evenly_spaced_points_of_the_square() {
+        // Each direction meets the square's boundary at q = d / max(|d.x|, |d.y|); walking the
+        // perimeter from (1, 0) counter-clockwise, consecutive q are 8 / 256 apart along it
+        // (on one side, or split across a corner).
+        let q: Vec<Vec2> =
+            square_directions(256).iter().map(|d| *d * (1.0 / d.x.abs().max(d.y.abs()))).collect();
+        let arc = |p: Vec2| {
+            if p.x >= 1.0 - 1e-12 && p.y >= 0.0 {
+                p.y
+            } else if p.y >= 1.0 - 1e-12 {
+                2.0 - p.x
+            } else if p.x <= -1.0 + 1e-12 {
+                4.0 - p.y
+            } else if p.y <= -1.0 + 1e-12 {
+                6.0 + p.x
+            } else {
+                8.0 + p.y
+            }
+        };
+        for (i, p) in q.iter().enumerate() {
+            assert!((arc(*p) - 8.0 * i as f64 / 256.0).abs() < 1e-12, "direction {i}: {p:?}");
+        }
+    }
+
+    #[test]
     fn unit_radii_on_256_directions_make_a_valid_star() {
         let star = StarPolygon::new(Pose2::new(3.0, 1.0, 0.4), 2.0, vec![1.0; DEFAULT_DIRECTIONS])
             .unwrap();

@@ -50,6 +50,18 @@ pub fn standard_normal(rng: &mut ChaCha8Rng) -> f64 {
     (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
+/// A Poisson draw with mean `mean` (Knuth's product of uniforms: exact, and fast for the small
+/// means used here; capped at 1000).
+pub fn poisson(mean: f64, rng: &mut ChaCha8Rng) -> usize {
+    let limit = (-mean).exp();
+    let (mut k, mut product) = (0, unit(rng));
+    while product > limit && k < 1000 {
+        k += 1;
+        product *= unit(rng);
+    }
+    k
+}
+
 impl Draw {
     /// The value of a field written as the range [`min`, `max`] (`min <= max` checked before).
     pub(crate) fn range(self, key: &str, min: f64, max: f64) -> f64 {
@@ -108,6 +120,15 @@ mod tests {
         assert_ne!(at(7, 0, "a"), at(7, 1, "a"));
         assert_ne!(at(7, 0, "a"), at(7, 0, "b"));
         assert_eq!(at(7, 3, "a"), at(7, 3, "a"));
+    }
+
+    #[test]
+    fn poisson_draws_have_the_mean_asked_for() {
+        // 4000 draws of mean 2.5: the sample mean within 4 standard errors (sqrt(2.5 / 4000)).
+        let mut rng = stream(11, 0, "poisson");
+        let mean = (0..4000).map(|_| poisson(2.5, &mut rng) as f64).sum::<f64>() / 4000.0;
+        assert!((mean - 2.5).abs() < 4.0 * (2.5f64 / 4000.0).sqrt(), "{mean}");
+        assert_eq!(poisson(0.0, &mut rng), 0);
     }
 
     #[test]

@@ -31,6 +31,7 @@ mod actor;
 mod de;
 pub mod draw;
 mod error;
+mod perception;
 mod road;
 mod scenario;
 mod schema;
@@ -43,10 +44,12 @@ pub use actor::{
 };
 pub use draw::Draw;
 pub use error::{Location, Problem, ScenarioError};
-pub use road::{ArcSegment, Lane, Road, Segment, StartPose};
-pub use scenario::{
-    BoundarySource, GroundTruth, Lidar, Mount, Perception, PerceptionModel, Scenario, Timing,
+pub use perception::{
+    BoxNoise, Detector, DetectorParams, FalsePositives, Miss, Perception, PerceptionModel, Score,
+    ShapeKind, StarNoise,
 };
+pub use road::{ArcSegment, Lane, Road, Segment, StartPose};
+pub use scenario::{BoundarySource, GroundTruth, Lidar, Mount, Scenario, Timing};
 pub use schema::scenario_schema;
 pub use source::Source;
 pub use validate::whole_multiple;
@@ -84,6 +87,12 @@ impl ScenarioFile {
         resolve(&self.source, draw)
     }
 
+    /// The detector preset `name` (as `perception.model.detector.preset` would name it), read
+    /// beside this file, sweeps drawn by `draw`.
+    pub fn preset(&self, name: &str, draw: Draw) -> Result<DetectorParams, ScenarioError> {
+        preset(&self.source, name, draw)
+    }
+
     /// The file's text and name, to locate later problems.
     pub fn source(&self) -> &Source {
         &self.source
@@ -110,18 +119,18 @@ impl ScenarioFile {
 }
 
 fn resolve(source: &Source, draw: Draw) -> Result<Scenario, ScenarioError> {
-    let doc = source.document()?;
-    let scenario: Scenario = de::from_document(doc, draw).map_err(|err| {
-        let offset = err.span.map_or(0, |span| span.start);
-        ScenarioError::Invalid(vec![Problem {
-            location: Some(source.location(offset)),
-            field: err.path,
-            message: err.message,
-        }])
-    })?;
-    let problems = validate::validate(&scenario);
+    let mut scenario: Scenario = deserialize(source, draw)?;
+    located(source, validate::validate(&scenario))?;
+    if let PerceptionModel::Detector(detector) = &scenario.perception.model {
+        scenario.detector_params = Some(preset(source, &detector.preset, draw)?);
+    }
+    Ok(scenario)
+}
+
+/// `Ok` when there are no problems, else every problem located in `source`.
+fn located(source: &Source, problems: Vec<(String, String)>) -> Result<(), ScenarioError> {
     if problems.is_empty() {
-        Ok(scenario)
+        Ok(())
     } else {
         Err(ScenarioError::Invalid(
             problems
@@ -130,4 +139,45 @@ fn resolve(source: &Source, draw: Draw) -> Result<Scenario, ScenarioError> {
                 .collect(),
         ))
     }
+}
+
+/// `source` as a `T`, sweeps drawn by `draw`, the first problem located.
+fn deserialize<T: serde::de::DeserializeOwned>(
+    source: &Source,
+    draw: Draw,
+) -> Result<T, ScenarioError> {
+    de::from_document(source.document()?, draw).map_err(|err| {
+        let offset = err.span.map_or(0, |span| span.start);
+        ScenarioError::Invalid(vec![Problem {
+            location: Some(source.location(offset)),
+            field: err.path,
+            message: err.message,
+        }])
+    })
+}
+
+/// The preset file a detector names: `NAME` is `detectors/NAME.toml` beside the scenario file,
+/// a name ending in `.toml` a path relative to it.
+pub fn preset_path(scenario: &Path, preset: &str) -> std::path::PathBuf {
+    let dir = scenario.parent().unwrap_or(Path::new(""));
+    if preset.ends_with(".toml") {
+        dir.join(preset)
+    } else {
+        dir.join("detectors").join(format!("{preset}.toml"))
+    }
+}
+
+/// Read and check a detector preset, its problems located in its own file.
+fn preset(scenario: &Source, preset: &str, draw: Draw) -> Result<DetectorParams, ScenarioError> {
+    let path = preset_path(Path::new(scenario.name()), preset);
+    let text = std::fs::read_to_string(&path).map_err(|err| {
+        ScenarioError::Invalid(vec![scenario.problem_at(
+            "perception.model.detector.preset",
+            format!("cannot read the preset {}: {err}", path.display()),
+        )])
+    })?;
+    let source = Source::new(path.display().to_string(), text);
+    let params: DetectorParams = deserialize(&source, draw)?;
+    located(&source, validate::detector(&params))?;
+    Ok(params)
 }

@@ -1,6 +1,7 @@
 //! The scenario file's top level: timing, sensing, episodes and sweeps.
 
 use crate::actor::{Ego, Object};
+use crate::perception::{DetectorParams, Perception};
 use crate::road::Road;
 use schemars::JsonSchema;
 use serde::Deserialize;
@@ -38,6 +39,10 @@ pub struct Scenario {
     /// How ground truth is labelled.
     #[serde(default)]
     pub ground_truth: GroundTruth,
+    /// The detector preset's parameters, read from its file (`perception.model.detector`).
+    #[serde(skip)]
+    #[schemars(skip)]
+    pub detector_params: Option<DetectorParams>,
 }
 
 /// Time in a run. Every time is a whole number of steps.
@@ -75,24 +80,6 @@ impl Default for Timing {
     }
 }
 
-/// The detector model and its parameters.
-#[derive(Clone, Debug, Default, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct Perception {
-    /// The model (default `ground-truth`).
-    #[serde(default)]
-    pub model: PerceptionModel,
-}
-
-/// Detector models.
-#[derive(Clone, Debug, Default, PartialEq, Eq, Deserialize, JsonSchema)]
-#[serde(rename_all = "kebab-case")]
-pub enum PerceptionModel {
-    /// Reports each ground-truth object's true box, with score 1.
-    #[default]
-    GroundTruth,
-}
-
 /// The sensor mounted on the ego: a 2-D scanning lidar whose rays rapier casts.
 #[derive(Clone, Copy, Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
@@ -112,6 +99,15 @@ pub struct Lidar {
     /// Probability that a ray returns nothing, in [0, 1) (default 0).
     #[serde(default)]
     pub dropout: f64,
+    /// Added to `dropout` per metre of range, capped at 0.95 (default 0): weaker returns far
+    /// away, so far objects get sparse.
+    #[serde(default)]
+    pub dropout_per_m: f64,
+    /// Mean clutter returns per scan around each object that was hit, at 10 m or nearer,
+    /// falling as 10 / range beyond (default 0): ground points left by ground removal, within
+    /// 0.4 m outside the outline (Poisson); ground returns thin out with range as the beams do.
+    #[serde(default)]
+    pub clutter: f64,
     /// Where the sensor sits in the ego's frame (x forward, y left from the body's centre;
     /// default the centre, as a roof-mounted lidar).
     #[serde(default)]
@@ -126,6 +122,8 @@ impl Default for Lidar {
             rate: default_lidar_rate(),
             range_noise: default_range_noise(),
             dropout: 0.0,
+            dropout_per_m: 0.0,
+            clutter: 0.0,
             mount: Mount::default(),
         }
     }
@@ -151,6 +149,10 @@ pub struct GroundTruth {
     /// box is a little larger than the body, so boxes and shapes disagree at the corners.
     #[serde(default = "default_box_margin")]
     pub box_margin: f64,
+    /// Added to the margin per metre of the object's distance from the ego, metres per metre
+    /// (default 0): annotators box far, sparsely seen objects more loosely.
+    #[serde(default)]
+    pub margin_per_m: f64,
     /// Lidar hits an object needs in a frame's scan to be ground truth there (default 1, as
     /// labelled data sets keep objects with at least one point); 0 keeps every object whose
     /// centre is within the lidar's range, seen or not.
@@ -170,6 +172,7 @@ impl Default for GroundTruth {
     fn default() -> Self {
         GroundTruth {
             box_margin: default_box_margin(),
+            margin_per_m: 0.0,
             min_points: default_min_points(),
             boundary: BoundarySource::default(),
             points_cell: default_points_cell(),

@@ -5,6 +5,7 @@
 //! field path the same way.
 
 use crate::actor::{Behaviour, Drive, Vehicle};
+use crate::perception::{DetectorParams, PerceptionModel};
 use crate::road::Segment;
 use crate::scenario::{Scenario, Timing};
 use std::collections::{BTreeMap, BTreeSet};
@@ -18,7 +19,11 @@ pub(crate) fn validate(scenario: &Scenario) -> Vec<FieldProblem> {
     timing(&mut check, &scenario.timing);
     let lanes = road(&mut check, scenario);
     lidar(&mut check, scenario);
+    if let PerceptionModel::Detector(detector) = &scenario.perception.model {
+        check.non_negative("perception.model.detector.cvc_padding", detector.cvc_padding);
+    }
     check.non_negative("ground_truth.box_margin", scenario.ground_truth.box_margin);
+    check.non_negative("ground_truth.margin_per_m", scenario.ground_truth.margin_per_m);
     check.positive("ground_truth.points_cell", scenario.ground_truth.points_cell);
     vehicle(&mut check, "ego.vehicle", &scenario.ego.vehicle);
     drive(&mut check, "ego.drive", &scenario.ego.drive, &lanes);
@@ -111,6 +116,8 @@ fn lidar(check: &mut Check, scenario: &Scenario) {
     let lidar = scenario.lidar;
     check.positive("lidar.range", lidar.range);
     check.non_negative("lidar.range_noise", lidar.range_noise);
+    check.non_negative("lidar.clutter", lidar.clutter);
+    check.non_negative("lidar.dropout_per_m", lidar.dropout_per_m);
     if !(0.0 < lidar.resolution && lidar.resolution <= std::f64::consts::PI / 2.0) {
         check.fail(
             "lidar.resolution",
@@ -328,4 +335,52 @@ fn behaviour(
             }
         }
     }
+}
+
+/// Every problem in a detector preset (paths inside the preset file).
+pub(crate) fn detector(params: &DetectorParams) -> Vec<FieldProblem> {
+    let mut check = Check::default();
+    check.non_negative("range_growth", params.range_growth);
+    if params.points_full < 1.0 {
+        check.fail("points_full", format!("must be at least 1, found {}", params.points_full));
+    }
+    let b = params.bbox;
+    for (field, value) in [
+        ("box.range_sd", b.range_sd),
+        ("box.bearing_sd", b.bearing_sd),
+        ("box.heading_sd", b.heading_sd),
+        ("box.length_sd", b.length_sd),
+        ("box.width_sd", b.width_sd),
+        ("false_positives.per_frame", params.false_positives.per_frame),
+        ("score.noise_sd", params.score.noise_sd),
+        ("score.error_weight", params.score.error_weight),
+        ("starpoly.visible_sd", params.starpoly.visible_sd),
+        ("starpoly.occluded_sd", params.starpoly.occluded_sd),
+    ] {
+        check.non_negative(field, value);
+    }
+    for (field, value) in [
+        ("miss.base", params.miss.base),
+        ("miss.per_m", params.miss.per_m),
+        ("miss.occluded", params.miss.occluded),
+    ] {
+        if !(0.0..=1.0).contains(&value) {
+            check.fail(field, format!("must be in [0, 1], found {value}"));
+        }
+    }
+    for (field, value) in [
+        ("score.base", params.score.base),
+        ("score.false_positive_max", params.score.false_positive_max),
+    ] {
+        if !(0.05..=1.0).contains(&value) {
+            check.fail(field, format!("must be in [0.05, 1], found {value}"));
+        }
+    }
+    if params.starpoly.correlation < 1.0 {
+        check.fail(
+            "starpoly.correlation",
+            format!("must be at least 1 direction, found {}", params.starpoly.correlation),
+        );
+    }
+    check.problems
 }

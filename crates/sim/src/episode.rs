@@ -130,6 +130,8 @@ impl Episode {
             range_noise: lidar.range_noise,
             dropout: lidar.dropout,
             mount: Vec2::new(lidar.mount.x, lidar.mount.y),
+            clutter: lidar.clutter,
+            dropout_per_m: lidar.dropout_per_m,
         };
         if problems.is_empty() {
             Ok(Episode {

@@ -22,9 +22,19 @@ pub struct LidarModel {
     pub range_noise: f64,
     /// Probability a ray returns nothing.
     pub dropout: f64,
+    /// Added to `dropout` per metre of range (the sum capped at 0.95).
+    pub dropout_per_m: f64,
     /// The sensor's position in the ego's frame.
     pub mount: Vec2,
+    /// Mean number of clutter returns per scan around each user that was hit, at 10 m or
+    /// nearer, times 10 / range beyond (Poisson):
+    /// ground points that ground removal left, uniformly within `CLUTTER_BAND_M` outside the
+    /// user's outline; the paper names clutter as a reason CVC fails (Sec. 4.2).
+    pub clutter: f64,
 }
+
+/// How far outside an outline clutter returns fall, metres.
+pub const CLUTTER_BAND_M: f64 = 0.4;
 
 /// One return.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -44,6 +54,9 @@ pub struct Scan {
     pub origin: Vec2,
     /// The returns, in ray order.
     pub hits: Vec<Hit>,
+    /// Returns on nothing in particular: ground left after ground removal around the users
+    /// that were hit (see [`LidarModel::clutter`]).
+    pub clutter: Vec<Vec2>,
 }
 
 impl LidarModel {
@@ -87,9 +100,10 @@ impl LidarModel {
             let Some((user, distance)) = world.cast_ray(origin, direction, max_range, 0) else {
                 continue;
             };
-            let noisy = self.range_noise > 0.0 || self.dropout > 0.0;
+            let noisy = self.range_noise > 0.0 || self.dropout > 0.0 || self.dropout_per_m > 0.0;
             let (noise, dropped) = if noisy {
-                (self.range_noise * draw::standard_normal(rng), draw::unit(rng) < self.dropout)
+                let dropout = (self.dropout + self.dropout_per_m * distance).min(0.95);
+                (self.range_noise * draw::standard_normal(rng), draw::unit(rng) < dropout)
             } else {
                 (0.0, false)
             };
@@ -97,7 +111,52 @@ impl LidarModel {
                 hits.push(Hit { user, point: origin + direction * (distance + noise).max(0.0) });
             }
         }
-        Scan { step, origin, hits }
+        let clutter = self.clutter_around(origin, &hits, &rings, rng);
+        Scan { step, origin, hits, clutter }
+    }
+
+    /// Clutter returns around every user with hits, in user order, drawn from `rng`.
+    fn clutter_around(
+        &self,
+        origin: Vec2,
+        hits: &[Hit],
+        rings: &[Option<Vec<Vec2>>],
+        rng: &mut ChaCha8Rng,
+    ) -> Vec<Vec2> {
+        let mut points = Vec::new();
+        if self.clutter <= 0.0 {
+            return points;
+        }
+        let mut hit_users: Vec<usize> = hits.iter().map(|h| h.user).collect();
+        hit_users.sort_unstable();
+        hit_users.dedup();
+        for user in hit_users {
+            let Some(ring) = &rings[user] else { continue };
+            let (mut lo, mut hi) = (ring[0], ring[0]);
+            for v in ring {
+                lo = Vec2::new(lo.x.min(v.x), lo.y.min(v.y));
+                hi = Vec2::new(hi.x.max(v.x), hi.y.max(v.y));
+            }
+            let band = Vec2::new(CLUTTER_BAND_M, CLUTTER_BAND_M);
+            let (lo, hi) = (lo - band, hi + band);
+            let range = rings[user].as_ref().map_or(0.0, |ring| (ring[0] - origin).length());
+            let wanted = draw::poisson(self.clutter * (10.0 / range.max(10.0)), rng);
+            let target = points.len() + wanted;
+            let mut tries = 0;
+            while points.len() < target && tries < 50 * wanted {
+                tries += 1;
+                let p = Vec2::new(
+                    lo.x + (hi.x - lo.x) * draw::unit(rng),
+                    lo.y + (hi.y - lo.y) * draw::unit(rng),
+                );
+                let outside = !egolab_geom::point_in_ring(p, ring);
+                let near = distance_to_ring(p, ring) <= CLUTTER_BAND_M;
+                if outside && near {
+                    points.push(p);
+                }
+            }
+        }
+        points
     }
 
     /// For each ray, how far it needs to reach (capped at the range), or 0 when it can hit
@@ -196,6 +255,17 @@ fn pseudo_angle(x: f64, y: f64) -> f64 {
     } else {
         -2.0 - r
     }
+}
+
+/// The distance from `p` to the nearest edge of `ring`.
+fn distance_to_ring(p: Vec2, ring: &[Vec2]) -> f64 {
+    (0..ring.len())
+        .map(|i| {
+            let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
+            let t = ((p - a).dot(b - a) / (b - a).dot(b - a)).clamp(0.0, 1.0);
+            (p - (a + (b - a) * t)).length()
+        })
+        .fold(f64::INFINITY, f64::min)
 }
 
 #[cfg(test)]

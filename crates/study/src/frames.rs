@@ -3,11 +3,9 @@
 //! latest scan hit at least `min_points` times), and what the perception model reports.
 
 use egolab_geom::{Box2, PointSet, Polygon, Pose2, Vec2};
-use egolab_metrics::{Boundary, Detection, DetectionShape, Ego, Frame, GroundTruth, TimedPose};
-use egolab_scenario::{
-    BoundarySource, GroundTruth as GroundTruthLabels, PerceptionModel, Scenario, VehicleKind,
-    whole_multiple,
-};
+use egolab_metrics::{Boundary, Ego, Frame, GroundTruth, TimedPose};
+use egolab_perception::{Counts, FrameView, ObjectView, perceive};
+use egolab_scenario::{BoundarySource, Scenario, VehicleKind, draw, whole_multiple};
 use egolab_sim::{Actor, Episode, Record};
 use std::collections::BTreeMap;
 
@@ -56,20 +54,23 @@ pub fn frame_steps(scenario: &Scenario) -> usize {
     Cadence::new(scenario).frame_steps
 }
 
-/// The frames of one episode, named `{name}/ep{episode}/t{time}`.
+/// The frames of one episode, named `{name}/ep{episode}/t{time}`, and what perception
+/// counted. Each frame's detections draw from their own stream, keyed by the episode's seed
+/// and index and `perception/{frame}`.
 pub fn episode_frames(
     scenario: &Scenario,
     name: &str,
     episode_idx: u64,
     episode: &Episode,
     record: &Record,
-) -> Vec<Frame> {
+) -> (Vec<Frame>, Counts) {
+    let mut counts = Counts::default();
     let cadence = Cadence::new(scenario);
     let (ego, objects) = episode.actors.split_first().expect("the ego is always first");
     let (ego_length, ego_width) = ego.outline.tight_size();
     let aggregated = (scenario.ground_truth.boundary == BoundarySource::Points)
         .then(|| aggregate(record, episode.actors.len(), scenario.ground_truth.points_cell));
-    (0..cadence.n_frames)
+    let frames = (0..cadence.n_frames)
         .map(|frame_idx| {
             let step = frame_idx * cadence.frame_steps;
             let future = |user: usize| -> Vec<TimedPose> {
@@ -82,16 +83,17 @@ pub fn episode_frames(
             };
             let ego_poses = future(0);
             let ego_at = ego_poses[0].pose.position;
-            let hits = hits_per_user(record, step, episode.actors.len());
+            let (scan, points) = latest_scan(record, step, episode.actors.len());
             let labels = &scenario.ground_truth;
             let mut ground_truth = Vec::new();
+            let mut users = Vec::new();
             for (idx, object) in objects.iter().enumerate() {
                 let user = idx + 1;
                 let Some(pose) = record.poses[step][user] else { continue };
                 let seen = if labels.min_points == 0 {
                     (pose.position - ego_at).length() <= scenario.lidar.range
                 } else {
-                    hits[user] >= labels.min_points
+                    points[user].len() as u64 >= labels.min_points
                 };
                 if !seen {
                     continue;
@@ -100,9 +102,39 @@ pub fn episode_frames(
                     None => object.outline.polygon.vertices(),
                     Some(points) => &points[user][..],
                 };
-                ground_truth.push(labelled(object, pose, labels, boundary, future(user)));
+                let margin =
+                    labels.box_margin + labels.margin_per_m * (pose.position - ego_at).length();
+                ground_truth.push(labelled(
+                    object,
+                    pose,
+                    margin,
+                    labels.boundary,
+                    boundary,
+                    future(user),
+                ));
+                users.push(user);
             }
-            let detections = perceive(&scenario.perception.model, &ground_truth);
+            let view = FrameView {
+                sensor: scan_origin(record, step).unwrap_or(ego_at),
+                range: scenario.lidar.range,
+                objects: users
+                    .iter()
+                    .zip(&ground_truth)
+                    .map(|(&user, gt)| ObjectView {
+                        pose: record.poses[step][user].expect("present"),
+                        gt_box: gt.bbox,
+                        outline: episode.actors[user].outline.polygon.vertices(),
+                        points: &points[user],
+                        class: gt.class.as_deref(),
+                    })
+                    .collect(),
+                scan: &scan,
+            };
+            let (seed, episode_key) = episode.noise_stream;
+            let mut rng = draw::stream(seed, episode_key, &format!("perception/{frame_idx}"));
+            let model = &scenario.perception.model;
+            let detections =
+                perceive(&view, model, scenario.detector_params.as_ref(), &mut rng, &mut counts);
             let id = format!("{name}/ep{episode_idx}/t{:.2}", step as f64 * record.dt);
             Frame::new(
                 id,
@@ -112,19 +144,30 @@ pub fn episode_frames(
             )
             .expect("simulated frames are consistent by construction")
         })
-        .collect()
+        .collect();
+    (frames, counts)
 }
 
-/// How many hits each user has in the latest scan taken at or before `step`.
-fn hits_per_user(record: &Record, step: usize, n_users: usize) -> Vec<u64> {
-    let mut counts = vec![0; n_users];
+/// The returns of the latest scan at or before `step`: all of them (clutter included), and
+/// each user's.
+fn latest_scan(record: &Record, step: usize, n_users: usize) -> (Vec<Vec2>, Vec<Vec<Vec2>>) {
+    let mut by_user = vec![Vec::new(); n_users];
+    let mut all = Vec::new();
     let latest = record.scans.partition_point(|scan| scan.step as usize <= step);
     if let Some(scan) = latest.checked_sub(1).map(|idx| &record.scans[idx]) {
         for hit in &scan.hits {
-            counts[hit.user] += 1;
+            by_user[hit.user].push(hit.point);
+            all.push(hit.point);
         }
+        all.extend_from_slice(&scan.clutter);
     }
-    counts
+    (all, by_user)
+}
+
+/// Where the sensor was at the latest scan at or before `step`.
+fn scan_origin(record: &Record, step: usize) -> Option<Vec2> {
+    let latest = record.scans.partition_point(|scan| scan.step as usize <= step);
+    latest.checked_sub(1).map(|idx| record.scans[idx].origin)
 }
 
 /// Every user's hits in every scan (one per perception frame at the default rates), in its
@@ -143,24 +186,24 @@ pub fn aggregate(record: &Record, n_users: usize, cell: f64) -> Vec<Vec<Vec2>> {
     cells.into_iter().map(|points| points.into_values().collect()).collect()
 }
 
-/// An object as a labeller would box it: the outline's tight box plus the margin on every
+/// An object as a labeller would box it: the outline's tight box plus `margin` on every
 /// side; its true shape is `boundary` (in its own frame): the outline's vertices, or its
 /// aggregated lidar points.
 fn labelled(
     object: &Actor,
     pose: Pose2,
-    labels: &GroundTruthLabels,
+    margin: f64,
+    source: BoundarySource,
     boundary: &[Vec2],
     poses: Vec<TimedPose>,
 ) -> GroundTruth {
     let (length, width) = object.outline.tight_size();
-    let margin = labels.box_margin;
     let bbox = Box2::new(pose.position, length + 2.0 * margin, width + 2.0 * margin, pose.theta)
         .expect("sizes are positive and poses finite");
     let world: Vec<Vec2> = boundary.iter().map(|v| pose.to_world(*v)).collect();
     // A rigid motion keeps a simple polygon simple; should rounding ever break that, or an
     // object have no points, the box stands for the shape, as eval-format.md allows.
-    let boundary = match labels.boundary {
+    let boundary = match source {
         BoundarySource::Outline => Polygon::new(&world).ok().map(Boundary::Polygon),
         BoundarySource::Points => PointSet::new(world).ok().map(Boundary::Points),
     };
@@ -170,21 +213,5 @@ fn labelled(
         bbox,
         boundary,
         poses,
-    }
-}
-
-/// What the perception model reports for this ground truth.
-fn perceive(model: &PerceptionModel, ground_truth: &[GroundTruth]) -> Vec<Detection> {
-    match model {
-        PerceptionModel::GroundTruth => ground_truth
-            .iter()
-            .enumerate()
-            .map(|(idx, gt)| Detection {
-                score: 1.0,
-                shape: DetectionShape::Box(gt.bbox),
-                object: Some(idx),
-                class: gt.class.clone(),
-            })
-            .collect(),
     }
 }

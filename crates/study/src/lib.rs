@@ -32,6 +32,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod calibration;
 pub mod frames;
 mod run;
 

@@ -3,8 +3,11 @@
 
 use crate::frames::{episode_frames, frame_steps};
 use egolab_metrics::{Config, Evaluation, Frame, PairResult, Report};
+use egolab_perception::Counts;
 use egolab_record::{RecordError, Recording};
-use egolab_scenario::{Draw, Problem, Scenario, ScenarioError, ScenarioFile};
+use egolab_scenario::{
+    Detector, Draw, PerceptionModel, Problem, Scenario, ScenarioError, ScenarioFile,
+};
 use egolab_sim::Episode;
 use rayon::prelude::*;
 
@@ -30,13 +33,15 @@ pub enum RunError {
 
 /// Overrides of the file's own episode count and seed.
 #[derive(Clone, Copy, Debug, Default)]
-pub struct RunOptions {
+pub struct RunOptions<'a> {
     /// Episodes to run (default: the file's).
     pub episodes: Option<u64>,
     /// The seed (default: the file's).
     pub seed: Option<u64>,
     /// Record this episode as MCAP ([`RunOutput::recording`]).
     pub record: Option<u64>,
+    /// A detector to use instead of the file's perception model (the calibration's).
+    pub detector: Option<&'a Detector>,
 }
 
 /// A collision rapier reported.
@@ -71,6 +76,8 @@ pub struct RunOutput {
     pub config: Config,
     /// The MCAP bytes of the episode `RunOptions::record` named.
     pub recording: Option<Vec<u8>>,
+    /// What perception counted over all episodes (CVC fallbacks).
+    pub perception: Counts,
 }
 
 /// Check `file` as far as can be without stepping a world: every episode resolved and planned
@@ -78,7 +85,7 @@ pub struct RunOutput {
 pub fn check(file: &ScenarioFile) -> Result<(), ScenarioError> {
     (0..file.episodes())
         .into_par_iter()
-        .try_for_each(|episode_idx| plan(file, file.seed(), episode_idx).map(|_| ()))
+        .try_for_each(|episode_idx| plan(file, file.seed(), episode_idx, None).map(|_| ()))
 }
 
 /// Episode `episode_idx` of `file`, resolved and planned.
@@ -86,8 +93,14 @@ fn plan(
     file: &ScenarioFile,
     seed: u64,
     episode_idx: u64,
+    detector: Option<&Detector>,
 ) -> Result<(Scenario, Episode), ScenarioError> {
-    let scenario = file.resolve(Draw::Episode { seed, episode: episode_idx })?;
+    let draw = Draw::Episode { seed, episode: episode_idx };
+    let mut scenario = file.resolve(draw)?;
+    if let Some(detector) = detector {
+        scenario.detector_params = Some(file.preset(&detector.preset, draw)?);
+        scenario.perception.model = PerceptionModel::Detector(detector.clone());
+    }
     let episode = Episode::new(&scenario, seed, episode_idx).map_err(|problems| {
         let located: Vec<Problem> = problems
             .into_iter()
@@ -102,7 +115,7 @@ fn plan(
 
 /// Run `file`. Problems only the simulator can see (a stop that cannot be made, a route that
 /// runs out) are located in the file like the reader's own.
-pub fn run(file: &ScenarioFile, options: RunOptions) -> Result<RunOutput, RunError> {
+pub fn run(file: &ScenarioFile, options: RunOptions<'_>) -> Result<RunOutput, RunError> {
     let seed = options.seed.unwrap_or(file.seed());
     let episodes = options.episodes.unwrap_or(file.episodes());
     let name = file.name();
@@ -112,9 +125,9 @@ pub fn run(file: &ScenarioFile, options: RunOptions) -> Result<RunOutput, RunErr
     let simulated: Vec<_> = (0..episodes)
         .into_par_iter()
         .map(|episode_idx| -> Result<_, RunError> {
-            let (scenario, episode) = plan(file, seed, episode_idx)?;
+            let (scenario, episode) = plan(file, seed, episode_idx, options.detector)?;
             let record = episode.run();
-            let frames = episode_frames(&scenario, &name, episode_idx, &episode, &record);
+            let (frames, counts) = episode_frames(&scenario, &name, episode_idx, &episode, &record);
             let config = Config::default();
             let recording = (options.record == Some(episode_idx))
                 .then(|| {
@@ -140,7 +153,7 @@ pub fn run(file: &ScenarioFile, options: RunOptions) -> Result<RunOutput, RunErr
                     ),
                 })
                 .collect();
-            Ok((frames, collisions, recording))
+            Ok((frames, collisions, recording, counts))
         })
         .collect::<Result<_, _>>()?;
     let config = Config::default();
@@ -148,7 +161,10 @@ pub fn run(file: &ScenarioFile, options: RunOptions) -> Result<RunOutput, RunErr
         Evaluation::new(config.clone()).expect("the default configuration is valid");
     let (mut frames, mut collisions, mut pairs) = (Vec::new(), Vec::new(), Vec::new());
     let mut recording = None;
-    for (episode_frames, episode_collisions, episode_recording) in simulated {
+    let mut perception = Counts::default();
+    for (episode_frames, episode_collisions, episode_recording, counts) in simulated {
+        perception.cvc += counts.cvc;
+        perception.cvc_fallbacks += counts.cvc_fallbacks;
         recording = recording.or(episode_recording);
         for frame in &episode_frames {
             for result in evaluation.add_frame(frame) {
@@ -172,5 +188,6 @@ pub fn run(file: &ScenarioFile, options: RunOptions) -> Result<RunOutput, RunErr
         pairs,
         config,
         recording,
+        perception,
     })
 }
