@@ -69,6 +69,23 @@ pub fn ring_intersects_box(ring: &[Vec2], bx: &SolidBox) -> bool {
     })
 }
 
+/// The distance from `p` to the nearest point of the closed polyline `ring` (its edges, not
+/// its inside), metres.
+pub fn distance_to_ring(p: Vec2, ring: &[Vec2]) -> f64 {
+    (0..ring.len())
+        .map(|i| {
+            let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
+            let edge = b - a;
+            let t = if edge.dot(edge) > 0.0 {
+                ((p - a).dot(edge) / edge.dot(edge)).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            (p - (a + edge * t)).length()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// Whether `p` lies in the closed region bounded by `ring`, by exact winding number.
 pub fn point_in_ring(p: Vec2, ring: &[Vec2]) -> bool {
     let n = ring.len();

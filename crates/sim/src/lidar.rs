@@ -150,7 +150,7 @@ impl LidarModel {
                     lo.y + (hi.y - lo.y) * draw::unit(rng),
                 );
                 let outside = !egolab_geom::point_in_ring(p, ring);
-                let near = distance_to_ring(p, ring) <= CLUTTER_BAND_M;
+                let near = egolab_geom::distance_to_ring(p, ring) <= CLUTTER_BAND_M;
                 if outside && near {
                     points.push(p);
                 }
@@ -255,17 +255,6 @@ fn pseudo_angle(x: f64, y: f64) -> f64 {
     } else {
         -2.0 - r
     }
-}
-
-/// The distance from `p` to the nearest edge of `ring`.
-fn distance_to_ring(p: Vec2, ring: &[Vec2]) -> f64 {
-    (0..ring.len())
-        .map(|i| {
-            let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
-            let t = ((p - a).dot(b - a) / (b - a).dot(b - a)).clamp(0.0, 1.0);
-            (p - (a + (b - a) * t)).length()
-        })
-        .fold(f64::INFINITY, f64::min)
 }
 
 #[cfg(test)]

@@ -1,6 +1,6 @@
 //! The lidar: returns lie on the outlines, and never on a face another road user hides.
 
-use egolab_geom::{Polygon, Vec2};
+use egolab_geom::{Polygon, Vec2, distance_to_ring};
 use egolab_scenario::{Draw, ScenarioFile, Source};
 use egolab_sim::Episode;
 
@@ -55,16 +55,6 @@ fn episode() -> Episode {
 
 fn world_outline(episode: &Episode, user: usize, pose: egolab_geom::Pose2) -> Vec<Vec2> {
     episode.actors[user].outline.polygon.vertices().iter().map(|v| pose.to_world(*v)).collect()
-}
-
-fn distance_to_ring(p: Vec2, ring: &[Vec2]) -> f64 {
-    (0..ring.len())
-        .map(|i| {
-            let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
-            let t = ((p - a).dot(b - a) / (b - a).dot(b - a)).clamp(0.0, 1.0);
-            (p - (a + (b - a) * t)).length()
-        })
-        .fold(f64::INFINITY, f64::min)
 }
 
 /// Whether the segments pq and ab cross (proper crossings; touching ends do not count).
