@@ -153,6 +153,17 @@ pub struct GroundTruth {
     /// (default 0): annotators box far, sparsely seen objects more loosely.
     #[serde(default)]
     pub margin_per_m: f64,
+    /// Annotation error of each frame's box position, standard deviation per axis, metres
+    /// (default 0). Aggregated points are brought into the object's frame with these
+    /// annotated poses, as real data sets aggregate with their labels, so they smear.
+    #[serde(default)]
+    pub pose_jitter: f64,
+    /// Annotation error of each frame's box heading, standard deviation, radians (default 0).
+    #[serde(default)]
+    pub heading_jitter: f64,
+    /// Growth of both annotation errors per metre of distance from the ego (default 0).
+    #[serde(default)]
+    pub jitter_per_m: f64,
     /// Lidar hits an object needs in a frame's scan to be ground truth there (default 1, as
     /// labelled data sets keep objects with at least one point); 0 keeps every object whose
     /// centre is within the lidar's range, seen or not.
@@ -173,6 +184,9 @@ impl Default for GroundTruth {
         GroundTruth {
             box_margin: default_box_margin(),
             margin_per_m: 0.0,
+            pose_jitter: 0.0,
+            heading_jitter: 0.0,
+            jitter_per_m: 0.0,
             min_points: default_min_points(),
             boundary: BoundarySource::default(),
             points_cell: default_points_cell(),

@@ -24,6 +24,9 @@ pub(crate) fn validate(scenario: &Scenario) -> Vec<FieldProblem> {
     }
     check.non_negative("ground_truth.box_margin", scenario.ground_truth.box_margin);
     check.non_negative("ground_truth.margin_per_m", scenario.ground_truth.margin_per_m);
+    check.non_negative("ground_truth.pose_jitter", scenario.ground_truth.pose_jitter);
+    check.non_negative("ground_truth.heading_jitter", scenario.ground_truth.heading_jitter);
+    check.non_negative("ground_truth.jitter_per_m", scenario.ground_truth.jitter_per_m);
     check.positive("ground_truth.points_cell", scenario.ground_truth.points_cell);
     vehicle(&mut check, "ego.vehicle", &scenario.ego.vehicle);
     drive(&mut check, "ego.drive", &scenario.ego.drive, &lanes);

@@ -68,15 +68,24 @@ pub fn episode_frames(
     let cadence = Cadence::new(scenario);
     let (ego, objects) = episode.actors.split_first().expect("the ego is always first");
     let (ego_length, ego_width) = ego.outline.tight_size();
-    let aggregated = (scenario.ground_truth.boundary == BoundarySource::Points)
-        .then(|| aggregate(record, episode.actors.len(), scenario.ground_truth.points_cell));
+    let labeller = Labeller::new(&scenario.ground_truth, episode.noise_stream);
+    let aggregated = (scenario.ground_truth.boundary == BoundarySource::Points).then(|| {
+        aggregate(record, episode.actors.len(), scenario.ground_truth.points_cell, &labeller)
+    });
     let frames = (0..cadence.n_frames)
         .map(|frame_idx| {
             let step = frame_idx * cadence.frame_steps;
             let future = |user: usize| -> Vec<TimedPose> {
                 (0..cadence.n_evals)
                     .map_while(|k| {
-                        let pose = record.poses.get(step + k * cadence.eval_steps)?[user]?;
+                        let at = step + k * cadence.eval_steps;
+                        let pose = if user == 0 {
+                            record.poses.get(at)?[0]?
+                        } else {
+                            labeller
+                                .pose(record, user, at.min(record.poses.len() - 1))
+                                .filter(|_| at < record.poses.len())?
+                        };
                         Some(TimedPose { t_s: k as f64 * cadence.eval_step, pose })
                     })
                     .collect()
@@ -89,7 +98,7 @@ pub fn episode_frames(
             let mut users = Vec::new();
             for (idx, object) in objects.iter().enumerate() {
                 let user = idx + 1;
-                let Some(pose) = record.poses[step][user] else { continue };
+                let Some(pose) = labeller.pose(record, user, step) else { continue };
                 let seen = if labels.min_points == 0 {
                     (pose.position - ego_at).length() <= scenario.lidar.range
                 } else {
@@ -170,14 +179,64 @@ fn scan_origin(record: &Record, step: usize) -> Option<Vec2> {
     latest.checked_sub(1).map(|idx| record.scans[idx].origin)
 }
 
+/// Where an annotator puts each object: its true pose plus a seeded error per object and step,
+/// growing with its distance from the ego (`ground_truth.pose_jitter`, `heading_jitter`,
+/// `jitter_per_m`; none by default).
+#[derive(Clone, Copy, Debug)]
+pub struct Labeller {
+    seed: u64,
+    episode: u64,
+    pose_jitter: f64,
+    heading_jitter: f64,
+    per_m: f64,
+}
+
+impl Labeller {
+    /// The labeller of `episode` (its seed and index) under `labels`.
+    pub fn new(labels: &egolab_scenario::GroundTruth, (seed, episode): (u64, u64)) -> Labeller {
+        Labeller {
+            seed,
+            episode,
+            pose_jitter: labels.pose_jitter,
+            heading_jitter: labels.heading_jitter,
+            per_m: labels.jitter_per_m,
+        }
+    }
+
+    /// User `user`'s annotated pose at `step` (`None` when it is not in the world).
+    pub fn pose(&self, record: &Record, user: usize, step: usize) -> Option<Pose2> {
+        let pose = record.poses[step][user]?;
+        if self.pose_jitter == 0.0 && self.heading_jitter == 0.0 {
+            return Some(pose);
+        }
+        let ego = record.poses[step][0].map_or(pose.position, |p| p.position);
+        let scale = 1.0 + self.per_m * (pose.position - ego).length();
+        let mut rng = draw::stream(self.seed, self.episode, &format!("annotation/{user}/{step}"));
+        let (dx, dy, dh) = (
+            draw::standard_normal(&mut rng),
+            draw::standard_normal(&mut rng),
+            draw::standard_normal(&mut rng),
+        );
+        Some(Pose2 {
+            position: pose.position + Vec2::new(dx, dy) * (self.pose_jitter * scale),
+            theta: pose.theta + dh * self.heading_jitter * scale,
+        })
+    }
+}
+
 /// Every user's hits in every scan (one per perception frame at the default rates), in its
-/// own frame (the paper's aggregated ground-truth shape, §3), thinned to the first point in
+/// own frame as the labeller placed it (the paper's aggregated ground-truth shape, §3), thinned to the first point in
 /// each `cell`-sided square.
-pub fn aggregate(record: &Record, n_users: usize, cell: f64) -> Vec<Vec<Vec2>> {
+pub fn aggregate(
+    record: &Record,
+    n_users: usize,
+    cell: f64,
+    labeller: &Labeller,
+) -> Vec<Vec<Vec2>> {
     let mut cells: Vec<BTreeMap<(i64, i64), Vec2>> = vec![BTreeMap::new(); n_users];
     for scan in &record.scans {
         for hit in &scan.hits {
-            let Some(pose) = record.poses[scan.step as usize][hit.user] else { continue };
+            let Some(pose) = labeller.pose(record, hit.user, scan.step as usize) else { continue };
             let local = pose.to_local(hit.point);
             let key = ((local.x / cell).floor() as i64, (local.y / cell).floor() as i64);
             cells[hit.user].entry(key).or_insert(local);
@@ -213,5 +272,48 @@ fn labelled(
         bbox,
         boundary,
         poses,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use egolab_sim::Record;
+
+    fn record() -> Record {
+        let poses = vec![vec![Some(Pose2::ORIGIN), Some(Pose2::new(20.0, 0.0, 0.0))]; 3];
+        Record { dt: 0.05, poses, contacts: Vec::new(), scans: Vec::new() }
+    }
+
+    #[test]
+    fn without_jitter_the_annotated_pose_is_the_true_one() {
+        let labels = egolab_scenario::GroundTruth::default();
+        let labeller = Labeller::new(&labels, (1, 0));
+        assert_eq!(labeller.pose(&record(), 1, 2), Some(Pose2::new(20.0, 0.0, 0.0)));
+    }
+
+    #[test]
+    fn jitter_is_seeded_per_object_and_step_and_grows_with_distance() {
+        let labels = egolab_scenario::GroundTruth {
+            pose_jitter: 0.1,
+            jitter_per_m: 0.05,
+            ..Default::default()
+        };
+        let labeller = Labeller::new(&labels, (1, 0));
+        let (a, b) =
+            (labeller.pose(&record(), 1, 1).unwrap(), labeller.pose(&record(), 1, 2).unwrap());
+        assert_ne!(a, b);
+        assert_eq!(a, labeller.pose(&record(), 1, 1).unwrap());
+        // At 20 m the sd is 0.1 * (1 + 0.05 * 20) = 0.2 m per axis: 400 draws' RMS within 15%.
+        let rms = ((0..400)
+            .map(|k| {
+                let l = Labeller::new(&labels, (k, 0));
+                (l.pose(&record(), 1, 0).unwrap().position - Vec2::new(20.0, 0.0)).length().powi(2)
+                    / 2.0
+            })
+            .sum::<f64>()
+            / 400.0)
+            .sqrt();
+        assert!((rms - 0.2).abs() < 0.03, "{rms}");
     }
 }

@@ -73,7 +73,10 @@ behaviour.parked = { lane = "pad", s = 3 }
     let scenario = file.resolve(Draw::Episode { seed: 0, episode: 0 }).unwrap();
     let episode = Episode::new(&scenario, 0, 0).unwrap();
     let record = episode.run();
-    let points = &egolab_study::frames::aggregate(&record, episode.actors.len(), 0.05)[1];
+    let labeller =
+        egolab_study::frames::Labeller::new(&scenario.ground_truth, episode.noise_stream);
+    let points =
+        &egolab_study::frames::aggregate(&record, episode.actors.len(), 0.05, &labeller)[1];
     let outline = episode.actors[1].outline.polygon.vertices();
     for vertex in outline {
         let nearest = points.iter().map(|p| (*p - *vertex).length()).fold(f64::INFINITY, f64::min);
