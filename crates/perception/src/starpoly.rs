@@ -89,7 +89,7 @@ pub fn noisy_star(
             let point = *d * (r * scale);
             let visible = d.dot(to_sensor - point) > 0.0;
             let sd = error_scale * if visible { noise.visible_sd } else { noise.occluded_sd };
-            (r + e * sd / scale).max(0.02)
+            (r + (noise.bias + e * sd) / scale).max(0.02)
         })
         .collect();
     StarPolygon::new(box_pose, scale, radii).expect("positive radii and scale")
@@ -144,7 +144,7 @@ mod tests {
             Vec2::new(-2.0, 1.0),
         ];
         let pose = Pose2::new(10.0, 5.0, 0.5);
-        let noise = StarNoise { visible_sd: 0.0, occluded_sd: 0.0, correlation: 4.0 };
+        let noise = StarNoise { visible_sd: 0.0, occluded_sd: 0.0, correlation: 4.0, bias: 0.0 };
         let star = noisy_star(
             &square,
             pose,

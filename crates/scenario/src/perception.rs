@@ -186,11 +186,20 @@ pub struct StarNoise {
     /// Correlation length of the errors along the outline, in directions (default 16 of 256).
     #[serde(default = "default_correlation")]
     pub correlation: f64,
+    /// Mean outward offset of every radius, metres (default 0): a StarPoly network learns to
+    /// cover the aggregated points, which lie outside the true outline by the lidar's noise.
+    #[serde(default)]
+    pub bias: f64,
 }
 
 impl Default for StarNoise {
     fn default() -> Self {
-        StarNoise { visible_sd: 0.0, occluded_sd: 0.0, correlation: default_correlation() }
+        StarNoise {
+            visible_sd: 0.0,
+            occluded_sd: 0.0,
+            correlation: default_correlation(),
+            bias: 0.0,
+        }
     }
 }
 
