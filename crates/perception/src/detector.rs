@@ -20,6 +20,13 @@ pub struct Counts {
     pub cvc_fallbacks: u64,
 }
 
+impl std::ops::AddAssign for Counts {
+    fn add_assign(&mut self, other: Counts) {
+        self.cvc += other.cvc;
+        self.cvc_fallbacks += other.cvc_fallbacks;
+    }
+}
+
 /// The detections of `view` under `model` (`params`: its preset, for a detector).
 ///
 /// # Choices

@@ -16,9 +16,8 @@ use egolab_geom::{Box2, Vec2};
 use egolab_metrics::{DetectionShape, Frame};
 use egolab_sim::Episode;
 use egolab_sim::Record;
+use egolab_sim::lidar::Scan;
 use mcap::records::MessageHeader;
-use schemars::JsonSchema;
-use serde::Serialize;
 use std::collections::BTreeMap;
 use std::io::Cursor;
 
@@ -134,7 +133,7 @@ pub fn write_mcap(recording: &Recording<'_>) -> Result<Vec<u8>, RecordError> {
     let mut write = |writer: &mut mcap::Writer<Cursor<Vec<u8>>>,
                      topic: &str,
                      t_ns: u64,
-                     message: &dyn ErasedJson|
+                     message: Vec<u8>|
      -> Result<(), RecordError> {
         sequence += 1;
         let header = MessageHeader {
@@ -143,14 +142,14 @@ pub fn write_mcap(recording: &Recording<'_>) -> Result<Vec<u8>, RecordError> {
             log_time: t_ns,
             publish_time: t_ns,
         };
-        writer.write_to_known_channel(&header, &message.json()?)?;
+        writer.write_to_known_channel(&header, &message)?;
         Ok(())
     };
 
     let (episode, record) = (recording.episode, recording.record);
     let dt = record.dt;
     let frame_period_ns = nanos(recording.frame_steps as f64 * dt);
-    write(&mut writer, "/road", 0, &road(episode))?;
+    write(&mut writer, "/road", 0, serde_json::to_vec(&road(episode))?)?;
     let mut scans = record.scans.iter().peekable();
     for (step, poses) in record.poses.iter().enumerate() {
         let t_ns = nanos(step as f64 * dt);
@@ -158,55 +157,38 @@ pub fn write_mcap(recording: &Recording<'_>) -> Result<Vec<u8>, RecordError> {
             .then(|| recording.frames.get(step / recording.frame_steps))
             .flatten();
         if let Some(frame) = frame {
-            write(
-                &mut writer,
-                "/scene",
-                t_ns,
-                &scene(recording, frame, poses, t_ns, frame_period_ns),
-            )?;
+            let update = scene(recording, frame, poses, t_ns, frame_period_ns);
+            write(&mut writer, "/scene", t_ns, serde_json::to_vec(&update)?)?;
         }
         if let Some(scan) = scans.next_if(|scan| scan.step as usize == step) {
-            let mut data = Vec::with_capacity(scan.hits.len() * 12);
-            for hit in &scan.hits {
-                for v in [hit.point.x as f32, hit.point.y as f32, 0.0] {
-                    data.extend_from_slice(&v.to_le_bytes());
-                }
-            }
-            let fields = ["x", "y", "z"]
-                .iter()
-                .zip([0, 4, 8])
-                .map(|(name, offset)| PackedElementField {
-                    name: (*name).to_owned(),
-                    offset,
-                    kind: 7,
-                })
-                .collect();
-            let cloud = PointCloud {
-                timestamp: Time::from_nanos(t_ns),
-                frame_id: "world".to_owned(),
-                pose: Pose::IDENTITY,
-                point_stride: 12,
-                fields,
-                data: base64(&data),
-            };
-            write(&mut writer, "/lidar", t_ns, &cloud)?;
+            write(&mut writer, "/lidar", t_ns, serde_json::to_vec(&cloud(scan, t_ns))?)?;
         }
         if let Some(frame) = frame {
-            write(&mut writer, "/stats", t_ns, &stats(record, frame, step))?;
+            write(&mut writer, "/stats", t_ns, serde_json::to_vec(&stats(record, frame, step))?)?;
         }
     }
     writer.finish()?;
     Ok(writer.into_inner().into_inner())
 }
 
-/// Lets `write` take any message type.
-trait ErasedJson {
-    fn json(&self) -> Result<Vec<u8>, serde_json::Error>;
-}
-
-impl<T: Serialize + JsonSchema> ErasedJson for T {
-    fn json(&self) -> Result<Vec<u8>, serde_json::Error> {
-        serde_json::to_vec(self)
+/// A scan's returns as a point cloud: float32 x, y, z (0), little-endian, base64.
+fn cloud(scan: &Scan, t_ns: u64) -> PointCloud {
+    let mut data = Vec::with_capacity(scan.hits.len() * 12);
+    for hit in &scan.hits {
+        for v in [hit.point.x as f32, hit.point.y as f32, 0.0] {
+            data.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    let fields = [("x", 0), ("y", 4), ("z", 8)]
+        .map(|(name, offset)| PackedElementField { name: name.to_owned(), offset, kind: 7 })
+        .to_vec();
+    PointCloud {
+        timestamp: Time::from_nanos(t_ns),
+        frame_id: "world".to_owned(),
+        pose: Pose::IDENTITY,
+        point_stride: 12,
+        fields,
+        data: base64(&data),
     }
 }
 
@@ -225,10 +207,6 @@ fn road(episode: &Episode) -> SceneUpdate {
         deletions: Vec::new(),
         entities: vec![entity(0, "road".to_owned(), 0, lines, Vec::new())],
     }
-}
-
-fn corners(b: &Box2) -> [Vec2; 4] {
-    b.corners()
 }
 
 /// One frame: outlines and ids of every user in the world, ground-truth boxes, detections,
@@ -258,13 +236,13 @@ fn scene(
             t_ns,
             format!("ground-truth/{}", gt.id),
             life_ns,
-            vec![loop_of(corners(&gt.bbox), GREEN)],
+            vec![loop_of(gt.bbox.corners(), GREEN)],
             Vec::new(),
         ));
     }
     for (idx, det) in frame.detections().iter().enumerate() {
         let shape = match &det.shape {
-            DetectionShape::Box(b) | DetectionShape::Both(b, _) => loop_of(corners(b), RED),
+            DetectionShape::Box(b) | DetectionShape::Both(b, _) => loop_of(b.corners(), RED),
             DetectionShape::Boundary(boundary) => loop_of(boundary.points().iter().copied(), RED),
         };
         entities.push(entity(t_ns, format!("detection/{idx}"), life_ns, vec![shape], Vec::new()));
@@ -278,7 +256,7 @@ fn scene(
         t_ns,
         "ego/collision-box".to_owned(),
         life_ns,
-        vec![loop_of(corners(&scaled), YELLOW)],
+        vec![loop_of(scaled.corners(), YELLOW)],
         Vec::new(),
     ));
     SceneUpdate { deletions: Vec::new(), entities }
@@ -291,13 +269,12 @@ fn stats(record: &Record, frame: &Frame, step: usize) -> FrameStats {
         _ => 0.0,
     };
     let at = frame.ego().poses[0].pose.position;
-    let latest = record.scans.partition_point(|scan| scan.step as usize <= step);
     FrameStats {
         t: step as f64 * record.dt,
         ego_speed,
         ground_truth: frame.ground_truth().len(),
         detections: frame.detections().len(),
-        lidar_hits: latest.checked_sub(1).map_or(0, |idx| record.scans[idx].hits.len()),
+        lidar_hits: record.latest_scan(step).map_or(0, |scan| scan.hits.len()),
         nearest_ground_truth: frame
             .ground_truth()
             .iter()

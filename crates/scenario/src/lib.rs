@@ -62,6 +62,23 @@ pub struct ScenarioFile {
     source: Source,
     /// The scenario with every sweep at episode 0 of its own seed: its episodes and seed.
     nominal: Scenario,
+    /// The detector preset the file names, read once (a preset's name is not swept).
+    preset: Option<Preset>,
+}
+
+/// A detector preset file, read; its sweeps are drawn per episode by [`Preset::params`].
+#[derive(Clone, Debug)]
+pub struct Preset {
+    source: Source,
+}
+
+impl Preset {
+    /// The preset's parameters for `draw`, its problems located in its own file.
+    pub fn params(&self, draw: Draw) -> Result<DetectorParams, ScenarioError> {
+        let params: DetectorParams = deserialize(&self.source, draw)?;
+        located(&self.source, validate::detector(&params))?;
+        Ok(params)
+    }
 }
 
 impl ScenarioFile {
@@ -76,7 +93,13 @@ impl ScenarioFile {
     /// Check `source` as a scenario: its syntax, its types, and the rules of
     /// `docs/scenario-format.md`, with every range at its minimum and at its maximum.
     pub fn from_source(source: Source) -> Result<ScenarioFile, ScenarioError> {
-        let probe = ScenarioFile { nominal: resolve(&source, Draw::Lower)?, source };
+        let lower = resolve_without_preset(&source, Draw::Lower)?;
+        let preset = match &lower.perception.model {
+            PerceptionModel::Detector(detector) => Some(read_preset(&source, &detector.preset)?),
+            PerceptionModel::GroundTruth => None,
+        };
+        let probe = ScenarioFile { source, nominal: lower, preset };
+        probe.resolve(Draw::Lower)?;
         probe.resolve(Draw::Upper)?;
         let nominal = probe.resolve(Draw::Episode { seed: probe.nominal.seed, episode: 0 })?;
         Ok(ScenarioFile { nominal, ..probe })
@@ -84,13 +107,17 @@ impl ScenarioFile {
 
     /// The scenario of one episode.
     pub fn resolve(&self, draw: Draw) -> Result<Scenario, ScenarioError> {
-        resolve(&self.source, draw)
+        let mut scenario = resolve_without_preset(&self.source, draw)?;
+        if let Some(preset) = &self.preset {
+            scenario.detector_params = Some(preset.params(draw)?);
+        }
+        Ok(scenario)
     }
 
     /// The detector preset `name` (as `perception.model.detector.preset` would name it), read
-    /// beside this file, sweeps drawn by `draw`.
-    pub fn preset(&self, name: &str, draw: Draw) -> Result<DetectorParams, ScenarioError> {
-        preset(&self.source, name, draw)
+    /// beside this file.
+    pub fn read_preset(&self, name: &str) -> Result<Preset, ScenarioError> {
+        read_preset(&self.source, name)
     }
 
     /// The file's text and name, to locate later problems.
@@ -118,12 +145,10 @@ impl ScenarioFile {
     }
 }
 
-fn resolve(source: &Source, draw: Draw) -> Result<Scenario, ScenarioError> {
-    let mut scenario: Scenario = deserialize(source, draw)?;
+/// The scenario of `draw`, checked, its preset's parameters not yet read.
+fn resolve_without_preset(source: &Source, draw: Draw) -> Result<Scenario, ScenarioError> {
+    let scenario: Scenario = deserialize(source, draw)?;
     located(source, validate::validate(&scenario))?;
-    if let PerceptionModel::Detector(detector) = &scenario.perception.model {
-        scenario.detector_params = Some(preset(source, &detector.preset, draw)?);
-    }
     Ok(scenario)
 }
 
@@ -167,8 +192,9 @@ pub fn preset_path(scenario: &Path, preset: &str) -> std::path::PathBuf {
     }
 }
 
-/// Read and check a detector preset, its problems located in its own file.
-fn preset(scenario: &Source, preset: &str, draw: Draw) -> Result<DetectorParams, ScenarioError> {
+/// Read the preset file `preset` names (beside `scenario`); a file that cannot be read is a
+/// problem of the scenario's `perception.model.detector.preset`.
+fn read_preset(scenario: &Source, preset: &str) -> Result<Preset, ScenarioError> {
     let path = preset_path(Path::new(scenario.name()), preset);
     let text = std::fs::read_to_string(&path).map_err(|err| {
         ScenarioError::Invalid(vec![scenario.problem_at(
@@ -176,8 +202,5 @@ fn preset(scenario: &Source, preset: &str, draw: Draw) -> Result<DetectorParams,
             format!("cannot read the preset {}: {err}", path.display()),
         )])
     })?;
-    let source = Source::new(path.display().to_string(), text);
-    let params: DetectorParams = deserialize(&source, draw)?;
-    located(&source, validate::detector(&params))?;
-    Ok(params)
+    Ok(Preset { source: Source::new(path.display().to_string(), text) })
 }

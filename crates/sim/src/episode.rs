@@ -51,6 +51,14 @@ pub struct Record {
     pub scans: Vec<Scan>,
 }
 
+impl Record {
+    /// The latest scan taken at or before `step` (what a frame at `step` sees).
+    pub fn latest_scan(&self, step: usize) -> Option<&Scan> {
+        let after = self.scans.partition_point(|scan| scan.step as usize <= step);
+        after.checked_sub(1).map(|idx| &self.scans[idx])
+    }
+}
+
 impl Episode {
     /// Plan episode `episode` of `scenario` (resolved for that episode), seeded with `seed`.
     /// The world runs to `timing.duration + timing.eval_horizon`, so that every perception

@@ -91,6 +91,7 @@ impl LidarModel {
             .collect();
         let reach = self.coverage(origin, ego.theta, &rings);
         let step_angle = std::f64::consts::TAU / self.rays as f64;
+        let noisy = self.range_noise > 0.0 || self.dropout > 0.0 || self.dropout_per_m > 0.0;
         let mut hits = Vec::new();
         for (ray, &max_range) in reach.iter().enumerate() {
             if max_range <= 0.0 {
@@ -100,7 +101,6 @@ impl LidarModel {
             let Some((user, distance)) = world.cast_ray(origin, direction, max_range, 0) else {
                 continue;
             };
-            let noisy = self.range_noise > 0.0 || self.dropout > 0.0 || self.dropout_per_m > 0.0;
             let (noise, dropped) = if noisy {
                 let dropout = (self.dropout + self.dropout_per_m * distance).min(0.95);
                 (self.range_noise * draw::standard_normal(rng), draw::unit(rng) < dropout)

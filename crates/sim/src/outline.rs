@@ -97,7 +97,8 @@ impl Outline {
         );
         let (ring, parts) = with_mirrors(body, length, width, mirror);
         let polygon = Polygon::new(&ring).expect("outlines are simple by construction (tested)");
-        let parts_len = parts.len();
+        // `with_mirrors` leaves them off when rounded corners leave no straight side for them.
+        let mirror = if parts.len() > 1 { mirror } else { 0.0 };
         Outline {
             kind: vehicle.kind,
             length,
@@ -105,7 +106,7 @@ impl Outline {
             polygon,
             parts,
             rear_axle_x: -length / 2.0 + k.rear_axle * length,
-            mirror: if parts_len == 3 { mirror } else { 0.0 },
+            mirror,
         }
     }
 

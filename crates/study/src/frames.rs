@@ -6,6 +6,7 @@ use egolab_geom::{Box2, PointSet, Polygon, Pose2, Vec2};
 use egolab_metrics::{Boundary, Ego, Frame, GroundTruth, TimedPose};
 use egolab_perception::{Counts, FrameView, ObjectView, perceive};
 use egolab_scenario::{BoundarySource, Scenario, VehicleKind, draw, whole_multiple};
+use egolab_sim::lidar::Scan;
 use egolab_sim::{Actor, Episode, Record};
 use std::collections::BTreeMap;
 
@@ -82,9 +83,7 @@ pub fn episode_frames(
                         let pose = if user == 0 {
                             record.poses.get(at)?[0]?
                         } else {
-                            labeller
-                                .pose(record, user, at.min(record.poses.len() - 1))
-                                .filter(|_| at < record.poses.len())?
+                            labeller.pose(record, user, at)?
                         };
                         Some(TimedPose { t_s: k as f64 * cadence.eval_step, pose })
                     })
@@ -92,7 +91,8 @@ pub fn episode_frames(
             };
             let ego_poses = future(0);
             let ego_at = ego_poses[0].pose.position;
-            let (scan, points) = latest_scan(record, step, episode.actors.len());
+            let latest = record.latest_scan(step);
+            let (scan, points) = returns(latest, episode.actors.len());
             let labels = &scenario.ground_truth;
             let mut ground_truth = Vec::new();
             let mut users = Vec::new();
@@ -124,7 +124,7 @@ pub fn episode_frames(
                 users.push(user);
             }
             let view = FrameView {
-                sensor: scan_origin(record, step).unwrap_or(ego_at),
+                sensor: latest.map_or(ego_at, |scan| scan.origin),
                 range: scenario.lidar.range,
                 objects: users
                     .iter()
@@ -157,13 +157,11 @@ pub fn episode_frames(
     (frames, counts)
 }
 
-/// The returns of the latest scan at or before `step`: all of them (clutter included), and
-/// each user's.
-fn latest_scan(record: &Record, step: usize, n_users: usize) -> (Vec<Vec2>, Vec<Vec<Vec2>>) {
+/// The returns of `scan`: all of them (clutter included), and each user's.
+fn returns(scan: Option<&Scan>, n_users: usize) -> (Vec<Vec2>, Vec<Vec<Vec2>>) {
     let mut by_user = vec![Vec::new(); n_users];
     let mut all = Vec::new();
-    let latest = record.scans.partition_point(|scan| scan.step as usize <= step);
-    if let Some(scan) = latest.checked_sub(1).map(|idx| &record.scans[idx]) {
+    if let Some(scan) = scan {
         for hit in &scan.hits {
             by_user[hit.user].push(hit.point);
             all.push(hit.point);
@@ -171,12 +169,6 @@ fn latest_scan(record: &Record, step: usize, n_users: usize) -> (Vec<Vec2>, Vec<
         all.extend_from_slice(&scan.clutter);
     }
     (all, by_user)
-}
-
-/// Where the sensor was at the latest scan at or before `step`.
-fn scan_origin(record: &Record, step: usize) -> Option<Vec2> {
-    let latest = record.scans.partition_point(|scan| scan.step as usize <= step);
-    latest.checked_sub(1).map(|idx| record.scans[idx].origin)
 }
 
 /// Where an annotator puts each object: its true pose plus a seeded error per object and step,
@@ -203,9 +195,10 @@ impl Labeller {
         }
     }
 
-    /// User `user`'s annotated pose at `step` (`None` when it is not in the world).
+    /// User `user`'s annotated pose at `step` (`None` when it is not in the world, or the
+    /// run has no such step).
     pub fn pose(&self, record: &Record, user: usize, step: usize) -> Option<Pose2> {
-        let pose = record.poses[step][user]?;
+        let pose = record.poses.get(step)?[user]?;
         if self.pose_jitter == 0.0 && self.heading_jitter == 0.0 {
             return Some(pose);
         }
@@ -235,8 +228,11 @@ pub fn aggregate(
 ) -> Vec<Vec<Vec2>> {
     let mut cells: Vec<BTreeMap<(i64, i64), Vec2>> = vec![BTreeMap::new(); n_users];
     for scan in &record.scans {
+        // Each user's annotated pose once per scan, not once per return.
+        let poses: Vec<Option<Pose2>> =
+            (0..n_users).map(|user| labeller.pose(record, user, scan.step as usize)).collect();
         for hit in &scan.hits {
-            let Some(pose) = labeller.pose(record, hit.user, scan.step as usize) else { continue };
+            let Some(pose) = poses[hit.user] else { continue };
             let local = pose.to_local(hit.point);
             let key = ((local.x / cell).floor() as i64, (local.y / cell).floor() as i64);
             cells[hit.user].entry(key).or_insert(local);

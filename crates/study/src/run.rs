@@ -6,7 +6,7 @@ use egolab_metrics::{Config, Evaluation, Frame, PairResult, Report};
 use egolab_perception::Counts;
 use egolab_record::{RecordError, Recording};
 use egolab_scenario::{
-    Detector, Draw, PerceptionModel, Problem, Scenario, ScenarioError, ScenarioFile,
+    Detector, Draw, PerceptionModel, Preset, Problem, Scenario, ScenarioError, ScenarioFile,
 };
 use egolab_sim::Episode;
 use rayon::prelude::*;
@@ -93,12 +93,12 @@ fn plan(
     file: &ScenarioFile,
     seed: u64,
     episode_idx: u64,
-    detector: Option<&Detector>,
+    detector: Option<(&Detector, &Preset)>,
 ) -> Result<(Scenario, Episode), ScenarioError> {
     let draw = Draw::Episode { seed, episode: episode_idx };
     let mut scenario = file.resolve(draw)?;
-    if let Some(detector) = detector {
-        scenario.detector_params = Some(file.preset(&detector.preset, draw)?);
+    if let Some((detector, preset)) = detector {
+        scenario.detector_params = Some(preset.params(draw)?);
         scenario.perception.model = PerceptionModel::Detector(detector.clone());
     }
     let episode = Episode::new(&scenario, seed, episode_idx).map_err(|problems| {
@@ -122,10 +122,13 @@ pub fn run(file: &ScenarioFile, options: RunOptions<'_>) -> Result<RunOutput, Ru
     if let Some(wanted) = options.record.filter(|e| *e >= episodes) {
         return Err(RunError::NoSuchEpisode { wanted, episodes });
     }
+    // An overriding detector's preset is read once, here, not per episode.
+    let preset = options.detector.map(|d| file.read_preset(&d.preset)).transpose()?;
     let simulated: Vec<_> = (0..episodes)
         .into_par_iter()
         .map(|episode_idx| -> Result<_, RunError> {
-            let (scenario, episode) = plan(file, seed, episode_idx, options.detector)?;
+            let detector = options.detector.zip(preset.as_ref());
+            let (scenario, episode) = plan(file, seed, episode_idx, detector)?;
             let record = episode.run();
             let (frames, counts) = episode_frames(&scenario, &name, episode_idx, &episode, &record);
             let config = Config::default();
@@ -163,8 +166,7 @@ pub fn run(file: &ScenarioFile, options: RunOptions<'_>) -> Result<RunOutput, Ru
     let mut recording = None;
     let mut perception = Counts::default();
     for (episode_frames, episode_collisions, episode_recording, counts) in simulated {
-        perception.cvc += counts.cvc;
-        perception.cvc_fallbacks += counts.cvc_fallbacks;
+        perception += counts;
         recording = recording.or(episode_recording);
         for frame in &episode_frames {
             for result in evaluation.add_frame(frame) {
