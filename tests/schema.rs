@@ -37,21 +37,40 @@ fn docs_schema_is_the_generated_one() {
     assert_shipped_schema_is_generated("frames");
 }
 
-#[test]
-fn jsonschema_accepts_the_example_and_rejects_unknown_fields() {
+/// jsonschema accepts every file of `good` and rejects a copy of `good[0]` whose first `from`
+/// is replaced by `to` (which adds a field `colour`), naming the field.
+fn assert_accepts_and_rejects(
+    format: &str,
+    load: &str,
+    good: &[std::path::PathBuf],
+    (from, to): (&str, &str),
+) {
+    for file in good {
+        let out = jsonschema(format, load, file);
+        assert!(
+            out.status.success(),
+            "{}: {}",
+            file.display(),
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
     let dir = scratch("schema");
-    let bad = std::fs::read_to_string(root().join("examples/frames.json")).unwrap().replacen(
-        "\"score\"",
-        "\"colour\": 1, \"score\"",
-        1,
-    );
-    std::fs::write(dir.join("bad.json"), bad).unwrap();
-    let check = |file: &std::path::Path| jsonschema("frames", "json.load(f)", file);
-    let good = check(&root().join("examples/frames.json"));
-    assert!(good.status.success(), "{}", String::from_utf8_lossy(&good.stderr));
-    let rejected = check(&dir.join("bad.json"));
+    let bad = dir.join(good[0].file_name().unwrap());
+    std::fs::write(&bad, std::fs::read_to_string(&good[0]).unwrap().replacen(from, to, 1)).unwrap();
+    let rejected = jsonschema(format, load, &bad);
     assert!(!rejected.status.success());
     assert!(String::from_utf8_lossy(&rejected.stderr).contains("colour"));
+}
+
+#[test]
+fn jsonschema_accepts_the_example_and_rejects_unknown_fields() {
+    let good = [root().join("examples/frames.json")];
+    assert_accepts_and_rejects(
+        "frames",
+        "json.load(f)",
+        &good,
+        ("\"score\"", "\"colour\": 1, \"score\""),
+    );
 }
 
 #[test]
@@ -62,19 +81,18 @@ fn docs_scenario_schema_is_the_generated_one() {
 #[test]
 fn jsonschema_accepts_the_shipped_scenarios_and_rejects_an_unknown_field() {
     // Python's own TOML reader (tomllib) turns each file into the JSON value editors check.
-    let dir = scratch("scenario-schema");
-    let bad = std::fs::read_to_string(root().join("scenarios/cut-in.toml")).unwrap().replacen(
-        "seed = 7",
-        "seed = 7\ncolour = 1",
-        1,
+    let mut good: Vec<std::path::PathBuf> = std::fs::read_dir(root().join("scenarios"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    good.sort();
+    let cut_in = good.iter().position(|p| p.ends_with("cut-in.toml")).unwrap();
+    good.swap(0, cut_in);
+    assert_accepts_and_rejects(
+        "scenario",
+        "tomllib.load(f)",
+        &good,
+        ("seed = 7", "seed = 7\ncolour = 1"),
     );
-    std::fs::write(dir.join("bad.toml"), bad).unwrap();
-    let check = |file: &std::path::Path| jsonschema("scenario", "tomllib.load(f)", file);
-    for name in ["cut-in", "car-following", "crossing"] {
-        let good = check(&root().join(format!("scenarios/{name}.toml")));
-        assert!(good.status.success(), "{name}: {}", String::from_utf8_lossy(&good.stderr));
-    }
-    let rejected = check(&dir.join("bad.toml"));
-    assert!(!rejected.status.success());
-    assert!(String::from_utf8_lossy(&rejected.stderr).contains("colour"));
 }
