@@ -285,3 +285,13 @@ fn an_unknown_preset_field_and_a_missing_preset_are_located() {
         "{stderr}"
     );
 }
+
+#[test]
+fn a_reflectivity_outside_0_to_1_is_located() {
+    rejects(
+        "id = \"o1\"\nvehicle = { type = \"sedan\" }",
+        "id = \"o1\"\nvehicle = { type = \"sedan\", reflectivity = 1.5 }",
+        "12:44: objects[0].vehicle.reflectivity: ",
+        "must be in (0, 1], found 1.5",
+    );
+}

@@ -5,6 +5,7 @@ mod support;
 
 mod cli_eval;
 mod cli_run;
+mod cli_study;
 mod iou_oracle;
 mod metrics_oracle;
 mod recording;

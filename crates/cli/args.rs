@@ -32,6 +32,16 @@ pub enum Command {
     /// Episodes run in parallel; the output is the same, byte for byte, for any thread count.
     /// Exit code 2 for a bad scenario, located by file, line, column and field.
     Run(RunArgs),
+    /// The collision correlation study: does SDE, unlike IoU, track collision detection?
+    ///
+    /// Runs every episode of the scenarios (default: the built-in set,
+    /// scenarios/paper-study.toml) once, perceives it with every detector preset and shape
+    /// representation, and writes the report into DIR: report.md with its figures (PNG and
+    /// SVG), results.json (provenance, every table, each configuration's egolab.metrics/1),
+    /// a CSV file per table and run-info.json (wall-clock figures, kept apart so that
+    /// results.json is the same for the same inputs on any machine and thread count).
+    /// Shows a progress bar on a terminal. Use a release build: `cargo run --release -- study`.
+    Study(StudyArgs),
     /// Measure the perception models against the paper's Table 2 (mSDE by distance).
     ///
     /// Runs the scenario once per representation (pvrcnn-like box, CVC and StarPoly; the
@@ -100,6 +110,56 @@ pub struct RunArgs {
     /// Which episode --record records (from 0).
     #[arg(long, value_name = "N", default_value_t = 0, requires = "record")]
     pub record_episode: u64,
+}
+
+#[derive(Debug, Args)]
+pub struct StudyArgs {
+    /// Scenario files, or folders whose *.toml files to run (default: the built-in set).
+    #[arg(value_name = "SCENARIO")]
+    pub scenarios: Vec<PathBuf>,
+    /// The report folder (default: reports/NAME, NAME the first scenario's). Written whole
+    /// or not at all: a temporary folder is filled, then renamed into place.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Episodes per scenario instead of each file's `episodes`.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    pub episodes: Option<u64>,
+    /// Seed instead of each file's `seed`.
+    #[arg(long, value_name = "SEED")]
+    pub seed: Option<u64>,
+    /// Threads that run episodes (default: every core, or RAYON_NUM_THREADS); the results are
+    /// the same for any number.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub jobs: Option<u32>,
+    /// Detector presets (files detectors/NAME.toml beside each scenario), comma-separated;
+    /// the first is the primary one, whose collision cases Table 1 and Fig. 3 show.
+    #[arg(
+        long,
+        value_name = "NAMES",
+        value_delimiter = ',',
+        default_value = "pvrcnn-like,pointpillars-like,mvf-like,mvf-5frame-like,gt-box"
+    )]
+    pub presets: Vec<String>,
+    /// Shape representations, comma-separated; the first goes with the primary preset.
+    #[arg(long, value_name = "SHAPES", value_delimiter = ',', default_value = "box,cvc,starpoly", value_parser = parse_shape)]
+    pub shapes: Vec<egolab_scenario::ShapeKind>,
+    /// Also write records.csv: every known pair at every time, for every configuration.
+    #[arg(long)]
+    pub records: bool,
+    /// No progress bar.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+fn parse_shape(text: &str) -> Result<egolab_scenario::ShapeKind, String> {
+    use egolab_scenario::ShapeKind;
+    match text.trim() {
+        "box" => Ok(ShapeKind::Box),
+        "cvc" => Ok(ShapeKind::Cvc),
+        "starpoly" => Ok(ShapeKind::Starpoly),
+        "starpoly-fit" => Ok(ShapeKind::StarpolyFit),
+        other => Err(format!("{other:?} is not a shape: use box, cvc, starpoly or starpoly-fit")),
+    }
 }
 
 #[derive(Debug, Args)]

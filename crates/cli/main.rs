@@ -6,6 +6,7 @@ mod eval;
 mod exit;
 mod output;
 mod run;
+mod study;
 mod summary;
 
 use args::{Cli, Command, SchemaFormat};
@@ -30,6 +31,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
     match cli.command {
         Command::Eval(args) => eval::eval(&args),
         Command::Run(args) => run::run(&args),
+        Command::Study(args) => study::study(&args),
         Command::Calibrate { scenario, episodes, out } => {
             run::calibrate(&scenario, episodes, out.as_deref())
         }

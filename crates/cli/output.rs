@@ -38,6 +38,40 @@ fn write_atomic(
     result
 }
 
+/// Writes `files` (name, bytes) as the folder `dir`, whole or not at all: into a temporary
+/// folder beside it, then renamed into place (an existing `dir` is replaced; a reader sees the
+/// old folder or the new one, and a failure leaves the old one as it was).
+pub fn write_folder(dir: &Path, files: &[(String, Vec<u8>)]) -> anyhow::Result<()> {
+    let parent = dir.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    std::fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display()))?;
+    let name =
+        dir.file_name().with_context(|| format!("{} is not a folder name", dir.display()))?;
+    let pid = std::process::id();
+    let tmp = parent.join(format!(".{}.tmp-{pid}", name.to_string_lossy()));
+    let old = parent.join(format!(".{}.old-{pid}", name.to_string_lossy()));
+    let result = (|| -> anyhow::Result<()> {
+        std::fs::create_dir_all(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+        for (file, bytes) in files {
+            let path = tmp.join(file);
+            std::fs::write(&path, bytes).with_context(|| format!("writing {}", path.display()))?;
+        }
+        if dir.exists() {
+            std::fs::rename(dir, &old)
+                .with_context(|| format!("moving the old {} aside", dir.display()))?;
+        }
+        std::fs::rename(&tmp, dir)
+            .with_context(|| format!("renaming {} to {}", tmp.display(), dir.display()))
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_dir_all(&tmp);
+        if old.exists() && !dir.exists() {
+            let _ = std::fs::rename(&old, dir);
+        }
+    }
+    let _ = std::fs::remove_dir_all(&old);
+    result
+}
+
 /// Runs `write` on `out` if given (atomically), else on stdout.
 pub fn emit(
     out: Option<&Path>,

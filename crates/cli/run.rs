@@ -77,7 +77,7 @@ pub fn calibrate(scenario: &Path, episodes: Option<u64>, out: Option<&Path>) -> 
 }
 
 /// A bad scenario as itself, so that the exit code and the problem list see it.
-fn unwrap_scenario(err: RunError) -> anyhow::Error {
+pub(crate) fn unwrap_scenario(err: RunError) -> anyhow::Error {
     match err {
         RunError::Scenario(scenario) => scenario.into(),
         other => other.into(),

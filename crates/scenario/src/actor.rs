@@ -45,6 +45,9 @@ pub struct Vehicle {
     pub taper: Option<f64>,
     /// Whether the outline has side mirrors; the type's default when absent.
     pub mirrors: Option<bool>,
+    /// The surface's reflectivity in (0, 1] (what a lidar's echo strength scales with: black
+    /// paint about 0.1, white about 1); drawn uniformly from [0.1, 1] per episode when absent.
+    pub reflectivity: Option<f64>,
 }
 
 /// The outline library's types.

@@ -96,6 +96,10 @@ pub struct Lidar {
     /// Standard deviation of the range noise, metres (default 0.02), added along each ray.
     #[serde(default = "default_range_noise")]
     pub range_noise: f64,
+    /// Added to `range_noise` per metre of range, metres per metre (default 0): weaker
+    /// echoes from far away time less precisely.
+    #[serde(default)]
+    pub range_noise_per_m: f64,
     /// Probability that a ray returns nothing, in [0, 1) (default 0).
     #[serde(default)]
     pub dropout: f64,
@@ -104,14 +108,30 @@ pub struct Lidar {
     #[serde(default)]
     pub dropout_per_m: f64,
     /// Mean clutter returns per scan around each object that was hit, at 10 m or nearer,
-    /// falling as 10 / range beyond (default 0): ground points left by ground removal, within
-    /// 0.4 m outside the outline (Poisson); ground returns thin out with range as the beams do.
+    /// falling as (10 / range)^3 beyond (default 0): ground points left by ground removal,
+    /// within 0.4 m outside the outline (Poisson); a spinning lidar's ground returns per
+    /// square metre fall as 1 / r^3 (rings spread as r^2 apart and thin as r along).
     #[serde(default)]
     pub clutter: f64,
     /// Where the sensor sits in the ego's frame (x forward, y left from the body's centre;
     /// default the centre, as a roof-mounted lidar).
     #[serde(default)]
     pub mount: Mount,
+    /// The lowest beam's angle below the horizontal, radians (default 0.307, 17.6 degrees, a
+    /// Waymo-like roof lidar's); used only when `mount.height` is given.
+    #[serde(default = "default_lowest_beam")]
+    pub lowest_beam: f64,
+    /// Where a return at normal incidence off a white body (reflectivity 1) fades out, metres
+    /// (default: none, every return is kept). A return is kept when
+    /// reflectivity * cos(incidence) >= (r / fade_range)^2: a Lambertian surface's echo
+    /// weakens with its reflectivity, the angle and the square of the range, so far sides
+    /// seen at a grazing angle, and dark bodies, go dark.
+    #[serde(default)]
+    pub fade_range: Option<f64>,
+}
+
+fn default_lowest_beam() -> f64 {
+    17.6_f64.to_radians()
 }
 
 impl Default for Lidar {
@@ -121,10 +141,13 @@ impl Default for Lidar {
             resolution: default_resolution(),
             rate: default_lidar_rate(),
             range_noise: default_range_noise(),
+            range_noise_per_m: 0.0,
             dropout: 0.0,
             dropout_per_m: 0.0,
             clutter: 0.0,
             mount: Mount::default(),
+            lowest_beam: default_lowest_beam(),
+            fade_range: None,
         }
     }
 }
@@ -139,6 +162,12 @@ pub struct Mount {
     /// Left of the body's centre.
     #[serde(default)]
     pub y: f64,
+    /// Height above the ground, metres (default: none, a planar sensor that sees every body
+    /// at its full outline). With a height, the lowest beam (`lowest_beam`) reaches a body
+    /// near by only above its shoulder: the sensor sees it narrower, without mirrors, or not
+    /// at all.
+    #[serde(default)]
+    pub height: Option<f64>,
 }
 
 /// How ground truth is labelled.

@@ -119,8 +119,24 @@ fn lidar(check: &mut Check, scenario: &Scenario) {
     let lidar = scenario.lidar;
     check.positive("lidar.range", lidar.range);
     check.non_negative("lidar.range_noise", lidar.range_noise);
+    check.non_negative("lidar.range_noise_per_m", lidar.range_noise_per_m);
     check.non_negative("lidar.clutter", lidar.clutter);
     check.non_negative("lidar.dropout_per_m", lidar.dropout_per_m);
+    if let Some(height) = lidar.mount.height {
+        check.positive("lidar.mount.height", height);
+    }
+    if let Some(fade) = lidar.fade_range {
+        check.positive("lidar.fade_range", fade);
+    }
+    if !(0.0 < lidar.lowest_beam && lidar.lowest_beam < std::f64::consts::FRAC_PI_2) {
+        check.fail(
+            "lidar.lowest_beam",
+            format!(
+                "must be in (0, pi/2) radians below the horizontal, found {}",
+                lidar.lowest_beam
+            ),
+        );
+    }
     if !(0.0 < lidar.resolution && lidar.resolution <= std::f64::consts::PI / 2.0) {
         check.fail(
             "lidar.resolution",
@@ -215,6 +231,12 @@ fn vehicle(check: &mut Check, at: &str, vehicle: &Vehicle) {
                 check.non_negative(&format!("{at}.{field}"), value);
             }
         }
+    }
+    if let Some(reflectivity) = vehicle.reflectivity
+        && !(reflectivity > 0.0 && reflectivity <= 1.0)
+    {
+        check
+            .fail(format!("{at}.reflectivity"), format!("must be in (0, 1], found {reflectivity}"));
     }
     if let Some(taper) = vehicle.taper
         && !(0.0..0.5).contains(&taper)

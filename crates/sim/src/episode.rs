@@ -2,7 +2,7 @@
 //! t = 0 with a fixed step, every pose and contact recorded.
 
 use crate::error::Invalid;
-use crate::lidar::{LidarModel, Scan};
+use crate::lidar::{LidarModel, Scan, Vertical};
 use crate::motion::{self, Follow, Motion};
 use crate::outline::Outline;
 use crate::road::RoadMap;
@@ -136,10 +136,16 @@ impl Episode {
                 .expect("checked by the reader"),
             until_step: (timing.duration / timing.dt + 1e-9).floor() as u64,
             range_noise: lidar.range_noise,
+            range_noise_per_m: lidar.range_noise_per_m,
             dropout: lidar.dropout,
             mount: Vec2::new(lidar.mount.x, lidar.mount.y),
             clutter: lidar.clutter,
             dropout_per_m: lidar.dropout_per_m,
+            vertical: lidar
+                .mount
+                .height
+                .map(|height| Vertical { height, lowest_tan: lidar.lowest_beam.tan() }),
+            fade_range: lidar.fade_range,
         };
         if problems.is_empty() {
             Ok(Episode {
@@ -159,7 +165,6 @@ impl Episode {
     pub fn run(&self) -> Record {
         let outlines: Vec<&Outline> = self.actors.iter().map(|a| &a.outline).collect();
         let mut world = World::new(&outlines);
-        let polygons: Vec<&egolab_geom::Polygon> = outlines.iter().map(|o| &o.polygon).collect();
         let mut poses = Vec::with_capacity(self.steps as usize + 1);
         let mut contacts = Vec::new();
         let mut scans = Vec::new();
@@ -173,7 +178,7 @@ impl Episode {
                 && step % lidar.every_steps == 0
                 && step <= lidar.until_step
             {
-                scans.push(lidar.scan(&world, step, &now, &polygons, &mut rng));
+                scans.push(lidar.scan(&world, step, &now, &outlines, &mut rng));
             }
             poses.push(now);
         }

@@ -1,8 +1,9 @@
 //! A 2-D scanning lidar: rays cast through rapier's query pipeline from the sensor on the ego,
 //! so occlusion is real and every hit knows the road user it landed on.
 
+use crate::outline::Outline;
 use crate::world::World;
-use egolab_geom::{Polygon, Pose2, Vec2};
+use egolab_geom::{Pose2, Vec2};
 use egolab_scenario::draw;
 use rand_chacha::ChaCha8Rng;
 
@@ -20,6 +21,8 @@ pub struct LidarModel {
     pub until_step: u64,
     /// Standard deviation of the range noise, metres.
     pub range_noise: f64,
+    /// Added to `range_noise` per metre of range: weaker echoes time less precisely.
+    pub range_noise_per_m: f64,
     /// Probability a ray returns nothing.
     pub dropout: f64,
     /// Added to `dropout` per metre of range (the sum capped at 0.95).
@@ -27,10 +30,56 @@ pub struct LidarModel {
     /// The sensor's position in the ego's frame.
     pub mount: Vec2,
     /// Mean number of clutter returns per scan around each user that was hit, at 10 m or
-    /// nearer, times 10 / range beyond (Poisson):
+    /// nearer, times (10 / range)^3 beyond (Poisson; ground returns per square metre fall
+    /// as 1 / r^3 for a spinning lidar, the rings spreading as r^2 and thinning as r):
     /// ground points that ground removal left, uniformly within `CLUTTER_BAND_M` outside the
     /// user's outline; the paper names clutter as a reason CVC fails (Sec. 4.2).
     pub clutter: f64,
+    /// The sensor's height and lowest beam, when the scenario gives them; `None`: a planar
+    /// sensor that sees every body at its full outline.
+    pub vertical: Option<Vertical>,
+    /// Where a return at normal incidence off a white body fades out, metres (`None`: never).
+    /// A return's strength goes as reflectivity * cos(incidence) / r^2 (a Lambertian
+    /// surface), so one is kept when `reflectivity * cos(incidence) >= (r / fade_range)^2`:
+    /// far away, sides seen at a grazing angle and dark bodies give nothing, while faces
+    /// turned to the sensor still do. The paper names this sparsity at long range as a reason
+    /// CVC fails (Sec. 4.2).
+    pub fade_range: Option<f64>,
+}
+
+/// What a roof-mounted sensor's lowest beam reaches: at horizontal distance `r` it passes
+/// `height - r * tan(lowest)` above the ground, so a body near by shows only what stands
+/// above that (its [`Profile`](crate::outline::Profile)): narrower, without its mirrors, or
+/// nothing when the beam passes over the roof.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Vertical {
+    /// Metres above the ground.
+    pub height: f64,
+    /// Tangent of the lowest beam's angle below the horizontal.
+    pub lowest_tan: f64,
+}
+
+impl Vertical {
+    /// Where the return at `point`, `distance` from the sensor on `outline` (at `pose`),
+    /// lands once the body's height profile is taken into account; `None` when the beam
+    /// passes over it or the point is on a mirror the beam passes over. The greenhouse is
+    /// the outline scaled about the body's centre to be `inset` smaller on every side, so a
+    /// return moves inwards along its own side (sides in y, front and rear in x).
+    fn seen(&self, outline: &Outline, pose: Pose2, distance: f64, point: Vec2) -> Option<Vec2> {
+        let lowest = self.height - distance * self.lowest_tan;
+        let inset = outline.profile.inset_above(lowest)?;
+        if inset <= 0.0 && lowest <= outline.profile.shoulder {
+            return Some(point);
+        }
+        let (hl, hw) = (outline.length / 2.0, outline.width / 2.0);
+        let local = pose.to_local(point);
+        if local.y.abs() > hw {
+            // A mirror: it tops the full-width body, below the beam.
+            return None;
+        }
+        let scale = |half: f64| ((half - inset) / half).max(0.0);
+        Some(pose.to_world(Vec2::new(local.x * scale(hl), local.y * scale(hw))))
+    }
 }
 
 /// How far outside an outline clutter returns fall, metres.
@@ -73,7 +122,7 @@ impl LidarModel {
         world: &World,
         step: u64,
         poses: &[Option<Pose2>],
-        outlines: &[&Polygon],
+        outlines: &[&Outline],
         rng: &mut ChaCha8Rng,
     ) -> Scan {
         let ego = poses[0].expect("the ego is in the world");
@@ -86,29 +135,56 @@ impl LidarModel {
                 let pose = pose.filter(|_| user != 0)?;
                 // One sine and cosine per user, not per vertex.
                 let (u, p) = (pose.heading(), pose.position);
-                Some(outline.vertices().iter().map(|v| p + u * v.x + u.perp() * v.y).collect())
+                Some(
+                    outline
+                        .polygon
+                        .vertices()
+                        .iter()
+                        .map(|v| p + u * v.x + u.perp() * v.y)
+                        .collect(),
+                )
             })
             .collect();
         let reach = self.coverage(origin, ego.theta, &rings);
         let step_angle = std::f64::consts::TAU / self.rays as f64;
-        let noisy = self.range_noise > 0.0 || self.dropout > 0.0 || self.dropout_per_m > 0.0;
+        let noisy = self.range_noise > 0.0
+            || self.range_noise_per_m > 0.0
+            || self.dropout > 0.0
+            || self.dropout_per_m > 0.0;
         let mut hits = Vec::new();
         for (ray, &max_range) in reach.iter().enumerate() {
             if max_range <= 0.0 {
                 continue;
             }
             let direction = Vec2::from_angle(ego.theta + step_angle * ray as f64);
-            let Some((user, distance)) = world.cast_ray(origin, direction, max_range, 0) else {
+            let Some((user, distance, incidence)) = world.cast_ray(origin, direction, max_range, 0)
+            else {
                 continue;
             };
+            let strength = outlines[user].reflectivity * incidence;
+            if self.fade_range.is_some_and(|fade| strength < (distance / fade).powi(2)) {
+                continue;
+            }
             let (noise, dropped) = if noisy {
                 let dropout = (self.dropout + self.dropout_per_m * distance).min(0.95);
-                (self.range_noise * draw::standard_normal(rng), draw::unit(rng) < dropout)
+                let sd = self.range_noise + self.range_noise_per_m * distance;
+                (sd * draw::standard_normal(rng), draw::unit(rng) < dropout)
             } else {
                 (0.0, false)
             };
-            if !dropped {
-                hits.push(Hit { user, point: origin + direction * (distance + noise).max(0.0) });
+            if dropped {
+                continue;
+            }
+            let point = origin + direction * (distance + noise).max(0.0);
+            let point = match &self.vertical {
+                None => Some(point),
+                Some(vertical) => {
+                    let pose = poses[user].expect("hit users are in the world");
+                    vertical.seen(outlines[user], pose, distance, point)
+                }
+            };
+            if let Some(point) = point {
+                hits.push(Hit { user, point });
             }
         }
         let clutter = self.clutter_around(origin, &hits, &rings, rng);
@@ -140,7 +216,7 @@ impl LidarModel {
             let band = Vec2::new(CLUTTER_BAND_M, CLUTTER_BAND_M);
             let (lo, hi) = (lo - band, hi + band);
             let range = rings[user].as_ref().map_or(0.0, |ring| (ring[0] - origin).length());
-            let wanted = draw::poisson(self.clutter * (10.0 / range.max(10.0)), rng);
+            let wanted = draw::poisson(self.clutter * (10.0 / range.max(10.0)).powi(3), rng);
             let target = points.len() + wanted;
             let mut tries = 0;
             while points.len() < target && tries < 50 * wanted {

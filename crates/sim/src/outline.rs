@@ -34,27 +34,39 @@ struct Kind {
     mirror: f64,
     /// Rear axle (the bicycle model's reference point) from the rear, as a fraction of length.
     rear_axle: f64,
+    /// (shoulder, roof, tumblehome), metres: see [`Profile`].
+    profile: (f64, f64, f64),
 }
 
 fn kind(kind: VehicleKind) -> Kind {
-    let k = |length, width, front_rounding, rear_rounding, taper, mirror, rear_axle| Kind {
-        length,
-        width,
-        front_rounding,
-        rear_rounding,
-        taper,
-        mirror,
-        rear_axle,
+    let k = |length, width, front_rounding, rear_rounding, taper, mirror, rear_axle, profile| {
+        Kind { length, width, front_rounding, rear_rounding, taper, mirror, rear_axle, profile }
     };
     match kind {
-        VehicleKind::Sedan => k((4.63, 0.43), (1.97, 0.10), 0.45, 0.35, 0.08, 0.18, 0.22),
-        VehicleKind::Suv => k((4.80, 0.25), (1.92, 0.07), 0.40, 0.30, 0.06, 0.18, 0.21),
-        VehicleKind::Van => k((5.30, 0.40), (2.00, 0.07), 0.30, 0.15, 0.05, 0.20, 0.20),
-        VehicleKind::Pickup => k((5.70, 0.30), (2.00, 0.07), 0.35, 0.15, 0.05, 0.20, 0.23),
-        VehicleKind::Truck => k((6.93, 1.20), (2.51, 0.12), 0.15, 0.05, 0.02, 0.25, 0.25),
-        VehicleKind::Bus => k((10.5, 1.20), (2.94, 0.10), 0.20, 0.10, 0.0, 0.25, 0.22),
-        VehicleKind::Cyclist => k((1.70, 0.12), (0.60, 0.06), 0.25, 0.25, 0.30, 0.0, 0.15),
-        VehicleKind::Pedestrian => k((0.73, 0.22), (0.67, 0.15), 0.5, 0.5, 0.0, 0.0, 0.5),
+        VehicleKind::Sedan => {
+            k((4.63, 0.43), (1.97, 0.10), 0.45, 0.35, 0.08, 0.18, 0.22, (0.95, 1.45, 0.22))
+        }
+        VehicleKind::Suv => {
+            k((4.80, 0.25), (1.92, 0.07), 0.40, 0.30, 0.06, 0.18, 0.21, (1.05, 1.72, 0.18))
+        }
+        VehicleKind::Van => {
+            k((5.30, 0.40), (2.00, 0.07), 0.30, 0.15, 0.05, 0.20, 0.20, (1.10, 1.95, 0.10))
+        }
+        VehicleKind::Pickup => {
+            k((5.70, 0.30), (2.00, 0.07), 0.35, 0.15, 0.05, 0.20, 0.23, (1.05, 1.85, 0.18))
+        }
+        VehicleKind::Truck => {
+            k((6.93, 1.20), (2.51, 0.12), 0.15, 0.05, 0.02, 0.25, 0.25, (1.50, 3.20, 0.05))
+        }
+        VehicleKind::Bus => {
+            k((10.5, 1.20), (2.94, 0.10), 0.20, 0.10, 0.0, 0.25, 0.22, (1.40, 3.00, 0.05))
+        }
+        VehicleKind::Cyclist => {
+            k((1.70, 0.12), (0.60, 0.06), 0.25, 0.25, 0.30, 0.0, 0.15, (0.95, 1.70, 0.10))
+        }
+        VehicleKind::Pedestrian => {
+            k((0.73, 0.22), (0.67, 0.15), 0.5, 0.5, 0.0, 0.0, 0.5, (1.20, 1.75, 0.12))
+        }
     }
 }
 
@@ -75,6 +87,39 @@ pub struct Outline {
     pub rear_axle_x: f64,
     /// How far each mirror stands out from the body, metres.
     pub mirror: f64,
+    /// The body's height profile, which a lidar mounted high sees near by (see [`Profile`]).
+    pub profile: Profile,
+    /// The surface's reflectivity in (0, 1], which a lidar's echo strength scales with.
+    pub reflectivity: f64,
+}
+
+/// How a body narrows with height, in the simplest form that matters to a roof-mounted
+/// lidar: full width (the outline, mirrors at the top of it) up to the `shoulder`, then a
+/// greenhouse that is the body inset by up to `tumblehome` on every side at the `roof`.
+/// Heights from the types' typical dimensions (sedan: beltline about 0.95 m, roof 1.45 m;
+/// side glass and pillars lean in by about 0.2 m); the aggregate of many frames sees the
+/// full width, while a beam that reaches an adjacent body only above its shoulder sees it
+/// narrower: what makes convex visible contours err near the ego (paper Sec. 4.2).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Profile {
+    /// Top of the full-width body, metres above the ground.
+    pub shoulder: f64,
+    /// Top of the body, metres.
+    pub roof: f64,
+    /// How far the body is inset at the roof, metres.
+    pub tumblehome: f64,
+}
+
+impl Profile {
+    /// How far inside the outline the outermost surface at or above `height` lies, metres
+    /// (`None`: nothing of the body is that high).
+    pub fn inset_above(&self, height: f64) -> Option<f64> {
+        if height > self.roof {
+            return None;
+        }
+        let above = ((height - self.shoulder) / (self.roof - self.shoulder)).clamp(0.0, 1.0);
+        Some(self.tumblehome * above)
+    }
 }
 
 impl Outline {
@@ -95,6 +140,8 @@ impl Outline {
             vehicle.rear_rounding.unwrap_or(k.rear_rounding),
             vehicle.taper.unwrap_or(k.taper),
         );
+        // Drawn after the sizes, so giving it does not change them.
+        let reflectivity = vehicle.reflectivity.unwrap_or_else(|| 0.1 + 0.9 * draw::unit(rng));
         let (ring, parts) = with_mirrors(body, length, width, mirror);
         let polygon = Polygon::new(&ring).expect("outlines are simple by construction (tested)");
         // `with_mirrors` leaves them off when rounded corners leave no straight side for them.
@@ -107,6 +154,8 @@ impl Outline {
             parts,
             rear_axle_x: -length / 2.0 + k.rear_axle * length,
             mirror,
+            profile: Profile { shoulder: k.profile.0, roof: k.profile.1, tumblehome: k.profile.2 },
+            reflectivity,
         }
     }
 
@@ -239,6 +288,7 @@ mod tests {
             rear_rounding: None,
             taper: None,
             mirrors: None,
+            reflectivity: None,
         }
     }
 

@@ -132,15 +132,16 @@ impl World {
         }
     }
 
-    /// The first outline (lidar surface) hit by the ray from `origin` along `direction` (a unit vector) within
-    /// `max_range`, ignoring user `exclude` (the sensor's own body): the user and the distance.
+    /// The first outline (lidar surface) hit by the ray from `origin` along `direction` (a
+    /// unit vector) within `max_range`, ignoring user `exclude` (the sensor's own body): the
+    /// user, the distance and the cosine of the angle of incidence (1 head-on, 0 grazing).
     pub fn cast_ray(
         &self,
         origin: Vec2,
         direction: Vec2,
         max_range: f64,
         exclude: usize,
-    ) -> Option<(usize, f64)> {
+    ) -> Option<(usize, f64, f64)> {
         let filter = QueryFilter::new().exclude_solids().exclude_rigid_body(self.users[exclude].0);
         let query = self.broad_phase.as_query_pipeline(
             self.narrow_phase.query_dispatcher(),
@@ -149,8 +150,11 @@ impl World {
             filter,
         );
         let ray = Ray::new(Vector::new(origin.x, origin.y), Vector::new(direction.x, direction.y));
-        query.cast_ray(&ray, max_range, true).and_then(|(handle, toi)| {
-            self.colliders.get(handle).map(|c| (c.user_data as usize, toi))
+        query.cast_ray_and_get_normal(&ray, max_range, true).and_then(|(handle, hit)| {
+            let incidence = (hit.normal.x * direction.x + hit.normal.y * direction.y).abs();
+            self.colliders
+                .get(handle)
+                .map(|c| (c.user_data as usize, hit.time_of_impact, incidence))
         })
     }
 

@@ -130,3 +130,61 @@ fn the_car_behind_the_bus_is_never_hit_and_the_bus_always_is() {
     let pose = record.poses[0][2].unwrap();
     assert!(Polygon::new(&world_outline(&episode, 2, pose)).is_ok());
 }
+
+/// A sensor 2.1 m high whose lowest beam is 17.6 degrees down, a sedan abeam in the next lane
+/// and another 20 m ahead of it, no noise.
+const MOUNTED: &str = r#"
+timing = { duration = 0.1, eval_horizon = 0 }
+lidar = { range_noise = 0.0, resolution = 0.002, mount = { height = 2.1 } }
+[road]
+lanes = [
+  { id = "a", start = { x = 0, y = 0 }, segments = [{ line = 400 }] },
+  { id = "b", start = { x = 0, y = 3.5 }, segments = [{ line = 400 }] },
+]
+[ego]
+vehicle = { type = "sedan" }
+drive = { route = ["a"], s = 50, speed = 10 }
+[[objects]]
+id = "abeam"
+vehicle = { type = "sedan", length = 4.6, width = 1.9, mirrors = false }
+behaviour.follow = { route = ["b"], s = 50, speed = 10 }
+[[objects]]
+id = "ahead"
+vehicle = { type = "sedan", length = 4.6, width = 1.9, mirrors = false }
+behaviour.follow = { route = ["b"], s = 70, speed = 10 }
+"#;
+
+#[test]
+fn a_mounted_sensor_sees_a_body_abeam_only_above_its_shoulder() {
+    let file = ScenarioFile::from_source(Source::new("mounted.toml", MOUNTED)).unwrap();
+    let scenario = file.resolve(Draw::Episode { seed: 0, episode: 0 }).unwrap();
+    let episode = Episode::new(&scenario, 0, 0).unwrap();
+    let record = episode.run();
+    let scan = &record.scans[0];
+    // Abeam, the ray straight left meets the right side (y = 3.5 - 0.95 = 2.55) 2.55 m out,
+    // where the lowest beam is 2.1 - 2.55 tan(17.6 deg) = 1.2911 m up: 0.3411 m above the
+    // sedan's shoulder (0.95 m) of its 0.5 m greenhouse, so the side is inset by
+    // 0.22 * 0.3411 / 0.5 = 0.1501 m: the return lands at y = 2.55 + 0.1501 = 2.7001.
+    // Rays that meet the side further along it travel further, so the beam is lower there
+    // and the inset smaller: take the return nearest the perpendicular.
+    let origin = scan.origin;
+    let abeam = scan
+        .hits
+        .iter()
+        .filter(|h| h.user == 1)
+        .min_by(|a, b| (a.point.x - origin.x).abs().total_cmp(&(b.point.x - origin.x).abs()))
+        .unwrap()
+        .point;
+    let lowest = 2.1 - 2.55 * 17.6_f64.to_radians().tan();
+    let expected = 2.55 + 0.22 * (lowest - 0.95) / 0.5;
+    assert!((abeam.y - expected).abs() < 1e-3, "abeam {abeam:?}, expected y = {expected}");
+    assert!((expected - 2.7001).abs() < 1e-4);
+    // 20 m ahead the beam is below the shoulder: returns lie on the outline itself.
+    let pose = record.poses[0][2].unwrap();
+    let ring = world_outline(&episode, 2, pose);
+    let ahead: Vec<_> = scan.hits.iter().filter(|h| h.user == 2).collect();
+    assert!(!ahead.is_empty());
+    for hit in ahead {
+        assert!(distance_to_ring(hit.point, &ring) < 1e-9, "{:?} from {origin:?}", hit.point);
+    }
+}

@@ -6,10 +6,9 @@
 //! bucketed by the ground truth's centre distance to the ego's centre; ground truth is the
 //! aggregated lidar points, as in the paper (the scenario sets `boundary = "points"`).
 
-use crate::run::{RunError, RunOptions, run};
-use egolab_geom::Vec2;
-use egolab_scenario::{Detector, ScenarioFile, ShapeKind};
-use std::collections::BTreeMap;
+use crate::correlation::{Configuration, StudyOptions, shape_name, study};
+use crate::run::RunError;
+use egolab_scenario::{ScenarioFile, ShapeKind};
 use std::fmt::Write;
 
 /// The distance buckets of Table 2, metres.
@@ -52,36 +51,32 @@ pub struct Calibration {
     pub checks: Vec<(String, bool)>,
 }
 
-/// Run `file` once per row of [`PAPER`] with that preset and shape.
+/// Run `file` with each row of [`PAPER`] (its preset and shape) as a configuration of the
+/// correlation study, which simulates each episode once for all of them.
 pub fn calibrate(file: &ScenarioFile, episodes: Option<u64>) -> Result<Calibration, RunError> {
-    let mut rows = Vec::new();
-    for (preset, shape, paper) in PAPER {
-        let detector = Detector { preset: preset.to_owned(), shape, cvc_padding: 0.0 };
-        let out =
-            run(file, RunOptions { episodes, detector: Some(&detector), ..RunOptions::default() })?;
-        let frames: BTreeMap<&str, _> = out.frames.iter().map(|f| (f.id(), f)).collect();
-        let mut sums = [(0.0, 0usize); 4];
-        for (frame_id, _, pair) in &out.pairs {
-            let frame = frames[frame_id.as_str()];
-            let ego: Vec2 = frame.ego().poses[0].pose.position;
-            let distance = (frame.ground_truth()[pair.gt_idx].bbox.center() - ego).length();
-            let Some(bucket) =
-                BUCKETS.iter().position(|(lo, hi)| *lo <= distance && distance < *hi)
-            else {
-                continue;
-            };
-            sums[bucket].0 += pair.by_t[0].sde.value();
-            sums[bucket].1 += 1;
-        }
-        let ours = sums.map(|(sum, n)| ((n > 0).then(|| sum / n as f64), n));
-        rows.push(Row {
+    let configurations: Vec<Configuration> = PAPER
+        .iter()
+        .map(|(preset, shape, _)| Configuration { preset: (*preset).to_owned(), shape: *shape })
+        .collect();
+    let options = StudyOptions {
+        episodes,
+        seed: None,
+        configurations: &configurations,
+        records: false,
+        progress: None,
+    };
+    let study = study(&[(file, "")], options)?;
+    let rows: Vec<Row> = PAPER
+        .iter()
+        .zip(&study.results)
+        .map(|((preset, shape, paper), result)| Row {
             preset,
-            shape,
-            ours,
-            paper,
-            cvc: (out.perception.cvc, out.perception.cvc_fallbacks),
-        });
-    }
+            shape: *shape,
+            ours: result.buckets.map(|(sum, n)| ((n > 0).then(|| sum / n as f64), n as usize)),
+            paper: *paper,
+            cvc: (result.counts.cvc, result.counts.cvc_fallbacks),
+        })
+        .collect();
     let checks = checks(&rows);
     Ok(Calibration { rows, checks })
 }
@@ -95,7 +90,7 @@ fn checks(rows: &[Row]) -> Vec<(String, bool)> {
                 format!(
                     "{} {} {}: within 25% of {paper}",
                     row.preset,
-                    name(row.shape),
+                    shape_name(row.shape),
                     bucket_name(bucket)
                 ),
                 ok,
@@ -124,15 +119,6 @@ fn checks(rows: &[Row]) -> Vec<(String, bool)> {
         checks.push((format!("{want} in {b}"), ok));
     }
     checks
-}
-
-fn name(shape: ShapeKind) -> &'static str {
-    match shape {
-        ShapeKind::Box => "box",
-        ShapeKind::Cvc => "CVC",
-        ShapeKind::Starpoly => "StarPoly",
-        ShapeKind::StarpolyFit => "StarPoly fit",
-    }
 }
 
 fn bucket_name(bucket: usize) -> String {
@@ -178,7 +164,7 @@ impl Calibration {
                 s,
                 "| {} {} | {} | {fallbacks} |",
                 row.preset,
-                name(row.shape),
+                shape_name(row.shape),
                 cells.join(" | ")
             );
         }

@@ -85,22 +85,16 @@ pub struct RunOutput {
 pub fn check(file: &ScenarioFile) -> Result<(), ScenarioError> {
     (0..file.episodes())
         .into_par_iter()
-        .try_for_each(|episode_idx| plan(file, file.seed(), episode_idx, None).map(|_| ()))
+        .try_for_each(|episode_idx| plan(file, file.seed(), episode_idx).map(|_| ()))
 }
 
 /// Episode `episode_idx` of `file`, resolved and planned.
-fn plan(
+pub(crate) fn plan(
     file: &ScenarioFile,
     seed: u64,
     episode_idx: u64,
-    detector: Option<(&Detector, &Preset)>,
 ) -> Result<(Scenario, Episode), ScenarioError> {
-    let draw = Draw::Episode { seed, episode: episode_idx };
-    let mut scenario = file.resolve(draw)?;
-    if let Some((detector, preset)) = detector {
-        scenario.detector_params = Some(preset.params(draw)?);
-        scenario.perception.model = PerceptionModel::Detector(detector.clone());
-    }
+    let scenario = file.resolve(Draw::Episode { seed, episode: episode_idx })?;
     let episode = Episode::new(&scenario, seed, episode_idx).map_err(|problems| {
         let located: Vec<Problem> = problems
             .into_iter()
@@ -111,6 +105,22 @@ fn plan(
         ScenarioError::Invalid(located)
     })?;
     Ok((scenario, episode))
+}
+
+/// `scenario` (episode `episode_idx`) perceived by `detector` instead of its own model, the
+/// preset's sweeps drawn for that episode. Perception is not part of the simulated world, so
+/// one planned episode serves every detector.
+pub(crate) fn with_detector(
+    scenario: &Scenario,
+    detector: &Detector,
+    preset: &Preset,
+    seed: u64,
+    episode_idx: u64,
+) -> Result<Scenario, ScenarioError> {
+    let mut scenario = scenario.clone();
+    scenario.detector_params = Some(preset.params(Draw::Episode { seed, episode: episode_idx })?);
+    scenario.perception.model = PerceptionModel::Detector(detector.clone());
+    Ok(scenario)
 }
 
 /// Run `file`. Problems only the simulator can see (a stop that cannot be made, a route that
@@ -127,8 +137,13 @@ pub fn run(file: &ScenarioFile, options: RunOptions<'_>) -> Result<RunOutput, Ru
     let simulated: Vec<_> = (0..episodes)
         .into_par_iter()
         .map(|episode_idx| -> Result<_, RunError> {
-            let detector = options.detector.zip(preset.as_ref());
-            let (scenario, episode) = plan(file, seed, episode_idx, detector)?;
+            let (scenario, episode) = plan(file, seed, episode_idx)?;
+            let scenario = match options.detector.zip(preset.as_ref()) {
+                Some((detector, preset)) => {
+                    with_detector(&scenario, detector, preset, seed, episode_idx)?
+                }
+                None => scenario,
+            };
             let record = episode.run();
             let (frames, counts) = episode_frames(&scenario, &name, episode_idx, &episode, &record);
             let config = Config::default();

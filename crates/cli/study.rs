@@ -1,0 +1,144 @@
+//! `egolab study`: the collision correlation study into a report folder.
+
+use crate::args::StudyArgs;
+use crate::exit;
+use anyhow::Context;
+use egolab_scenario::{ScenarioFile, ShapeKind};
+use egolab_study::correlation::{self, Configuration, StudyOptions, Tables};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use sha2::{Digest, Sha256};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The built-in scenario set: what `egolab study` runs when no scenario is named.
+pub const DEFAULT_SCENARIO: &str = "scenarios/paper-study.toml";
+
+pub fn study(args: &StudyArgs) -> anyhow::Result<u8> {
+    let paths = scenario_paths(&args.scenarios)?;
+    let mut files = Vec::new();
+    for path in &paths {
+        let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+        let sha256: String = Sha256::digest(&bytes).iter().map(|b| format!("{b:02x}")).collect();
+        files.push((ScenarioFile::load(path)?, sha256));
+    }
+    let inputs: Vec<(&ScenarioFile, &str)> = files.iter().map(|(f, h)| (f, h.as_str())).collect();
+    let configurations = configurations(&args.presets, &args.shapes);
+    let out_dir = match &args.out {
+        Some(dir) => dir.clone(),
+        None => Path::new("reports").join(files[0].0.name()),
+    };
+    let total: u64 = files.iter().map(|(f, _)| args.episodes.unwrap_or(f.episodes())).sum();
+    let bar = if args.quiet || !std::io::stderr().is_terminal() {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr())
+    };
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} episodes  {per_sec}  {elapsed_precise} elapsed, {eta} left",
+        )
+        .expect("a valid template"),
+    );
+    let tick = || bar.inc(1);
+    let options = StudyOptions {
+        episodes: args.episodes,
+        seed: args.seed,
+        configurations: &configurations,
+        records: args.records,
+        progress: Some(&tick),
+    };
+    let started = Instant::now();
+    let run = || correlation::study(&inputs, options);
+    let study = match args.jobs {
+        Some(jobs) => rayon::ThreadPoolBuilder::new()
+            .num_threads(jobs as usize)
+            .build()
+            .context("starting the worker threads")?
+            .install(run),
+        None => run(),
+    }
+    .map_err(crate::run::unwrap_scenario)?;
+    bar.finish_and_clear();
+    let elapsed = started.elapsed().as_secs_f64();
+    let tables = Tables::of(&study);
+    let files = correlation::render(&study, &tables)
+        .map_err(|e| anyhow::anyhow!("drawing the report: {e}"))?;
+    let pair_times = study.pair_times();
+    let info = serde_json::json!({
+        "elapsed_s": elapsed,
+        "episodes": study.episodes,
+        "episodes_per_s": study.episodes as f64 / elapsed,
+        "pair_times": pair_times,
+        "pair_times_per_s": pair_times as f64 / elapsed,
+        "threads": args.jobs.map_or_else(rayon::current_num_threads, |j| j as usize),
+    });
+    let mut info = serde_json::to_vec_pretty(&info)?;
+    info.push(b'\n');
+    let mut all: Vec<(String, Vec<u8>)> = files.into_iter().map(|f| (f.name, f.bytes)).collect();
+    all.push(("run-info.json".into(), info));
+    crate::output::write_folder(&out_dir, &all)?;
+    eprintln!(
+        "egolab: {} episodes x {} configurations in {elapsed:.1} s ({:.2} episodes/s, {:.0} pair-times/s): wrote {} files to {}",
+        study.episodes,
+        study.configurations.len(),
+        study.episodes as f64 / elapsed,
+        pair_times as f64 / elapsed,
+        all.len(),
+        out_dir.display()
+    );
+    Ok(exit::OK)
+}
+
+/// The scenario files named: files as given, folders as the `*.toml` files directly in them
+/// (sorted); none: the built-in set.
+fn scenario_paths(given: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
+    if given.is_empty() {
+        let default = PathBuf::from(DEFAULT_SCENARIO);
+        if !default.is_file() {
+            return Err(exit::BadInput {
+                message: format!("the built-in study set {DEFAULT_SCENARIO} is not here"),
+                details: vec![],
+                hint: Some("run egolab from the repository's root, or name scenario files".into()),
+            }
+            .into());
+        }
+        return Ok(vec![default]);
+    }
+    let mut out = Vec::new();
+    for path in given {
+        if path.is_dir() {
+            let mut found: Vec<PathBuf> = std::fs::read_dir(path)
+                .with_context(|| format!("reading {}", path.display()))?
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == "toml"))
+                .collect();
+            if found.is_empty() {
+                return Err(exit::BadInput {
+                    message: format!(
+                        "{}: no scenario files (*.toml) in this folder",
+                        path.display()
+                    ),
+                    details: vec![],
+                    hint: None,
+                }
+                .into());
+            }
+            found.sort();
+            out.extend(found);
+        } else {
+            out.push(path.clone());
+        }
+    }
+    Ok(out)
+}
+
+/// Every preset with every shape, preset by preset (the first is the primary).
+fn configurations(presets: &[String], shapes: &[ShapeKind]) -> Vec<Configuration> {
+    presets
+        .iter()
+        .flat_map(|preset| {
+            shapes.iter().map(|&shape| Configuration { preset: preset.clone(), shape })
+        })
+        .collect()
+}

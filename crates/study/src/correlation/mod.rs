@@ -1,0 +1,328 @@
+//! The collision correlation study (issue 6): many seeded episodes of one or more scenarios,
+//! each perceived by every detector configuration (a preset and a shape representation), and
+//! scored the paper's way: Table 1 (IoU and SDE of TP against FP/FN collision cases), Fig. 3
+//! (CDA(t), mIoU(t), mSDE@t and their correlations, with bootstrap intervals over episodes),
+//! Table 2 (mSDE by distance), Tables 3-4 and Fig. 6-8 (SDE-APD, IoU-APD, IoU-AP, by
+//! distance and by time), the supplement's delta and beta sweeps, the lat/lon composition and
+//! the signed SDE histogram.
+//!
+//! Each episode is simulated once and perceived by every configuration from the same world and
+//! lidar scans (and the same perception draws: streams are keyed by frame, not by
+//! configuration), so configurations differ only in what they are. Episodes run in parallel;
+//! each yields compact accumulators ([`Evaluation`]s, per-time collision sums, bucket sums,
+//! histogram counts), merged in episode order, so the results do not depend on the thread
+//! count and memory never holds frames, lidar points or outlines beyond one episode's.
+
+mod episode;
+mod findings;
+mod plots;
+mod report;
+mod stats;
+mod tables;
+
+pub use report::{ReportFile, render};
+pub use stats::{CollisionSums, Interval};
+pub use tables::Tables;
+
+use crate::run::{RunError, plan, with_detector};
+use egolab_metrics::{Config, Evaluation};
+use egolab_perception::Counts;
+use egolab_scenario::{Detector, Preset, ScenarioFile, ShapeKind};
+use episode::EpisodeResult;
+use rayon::prelude::*;
+use std::collections::BTreeMap;
+
+/// The detector presets of the default study, strongest first; `gt-box` is the annotated box
+/// (the paper's "from GT boxes" columns).
+pub const PRESETS: [&str; 5] =
+    ["pvrcnn-like", "pointpillars-like", "mvf-like", "mvf-5frame-like", "gt-box"];
+
+/// The shape representations of the default study (paper Sec. 4).
+pub const SHAPES: [ShapeKind; 3] = [ShapeKind::Box, ShapeKind::Cvc, ShapeKind::Starpoly];
+
+/// SDE thresholds of the supplement's delta sweep (SDE-APD, beta = 3), metres.
+pub const DELTAS: [f64; 3] = [0.1, 0.2, 0.3];
+
+/// Exponents of the supplement's beta sweep (delta = 0.2 m).
+pub const BETAS: [f64; 4] = [0.0, 1.0, 2.0, 3.0];
+
+/// One detector configuration: a preset and the shape it reports.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Configuration {
+    /// The preset's name (`detectors/NAME.toml` beside the scenario).
+    pub preset: String,
+    /// The representation.
+    pub shape: ShapeKind,
+}
+
+impl Configuration {
+    /// "pvrcnn-like box", "gt-box StarPoly": how reports name it.
+    pub fn name(&self) -> String {
+        format!("{} {}", self.preset, shape_name(self.shape))
+    }
+}
+
+/// How reports name a shape.
+pub fn shape_name(shape: ShapeKind) -> &'static str {
+    match shape {
+        ShapeKind::Box => "box",
+        ShapeKind::Cvc => "CVC",
+        ShapeKind::Starpoly => "StarPoly",
+        ShapeKind::StarpolyFit => "StarPoly fit",
+    }
+}
+
+/// Every preset of [`PRESETS`] with every shape of [`SHAPES`], preset by preset.
+pub fn default_configurations() -> Vec<Configuration> {
+    PRESETS
+        .iter()
+        .flat_map(|preset| {
+            SHAPES.iter().map(|&shape| Configuration { preset: (*preset).to_owned(), shape })
+        })
+        .collect()
+}
+
+/// What to run.
+#[derive(Clone, Copy)]
+pub struct StudyOptions<'a> {
+    /// Episodes per scenario instead of each file's.
+    pub episodes: Option<u64>,
+    /// Seed instead of each file's.
+    pub seed: Option<u64>,
+    /// The configurations; the first is the primary one (Table 1 and Fig. 3 are its).
+    pub configurations: &'a [Configuration],
+    /// Keep every per-pair, per-time record (for `records.csv`).
+    pub records: bool,
+    /// Called once per finished episode, from any thread.
+    pub progress: Option<&'a (dyn Fn() + Sync)>,
+}
+
+/// Where a study's scenario came from (provenance in `results.json`).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Provenance {
+    /// The path as given.
+    pub path: String,
+    /// The scenario's name.
+    pub name: String,
+    /// SHA-256 of the file's bytes, lowercase hex.
+    pub sha256: String,
+    /// The seed used.
+    pub seed: u64,
+    /// Episodes run.
+    pub episodes: u64,
+}
+
+/// One per-pair, per-time record (`records.csv`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PairRecord {
+    /// Index into the study's configurations.
+    pub configuration: usize,
+    /// The frame's id (scenario, episode, time).
+    pub frame: String,
+    /// The ground truth's id.
+    pub gt: String,
+    /// The detection's index in its frame.
+    pub detection: usize,
+    /// IoU at t = 0 (default regions).
+    pub iou: Option<f64>,
+    /// Seconds ahead.
+    pub t_s: f64,
+    /// Signed SDE_lat@t and SDE_lon@t.
+    pub sde: egolab_metrics::Sde,
+    /// The collision tests at t.
+    pub gt_collision: bool,
+    /// The prediction's.
+    pub pred_collision: bool,
+}
+
+/// Counts of signed SDE at t = 0 in fixed bins (the supplement's histogram).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Histogram {
+    /// Counts of signed SDE_lat per bin of [`Histogram::edges`]; out-of-range values go to
+    /// the end bins.
+    pub lat: Vec<u64>,
+    /// The same for SDE_lon.
+    pub lon: Vec<u64>,
+}
+
+impl Histogram {
+    /// Bin width, metres.
+    pub const WIDTH: f64 = 0.05;
+    /// Bins either side of 0.
+    pub const HALF_BINS: usize = 12;
+
+    fn new() -> Histogram {
+        Histogram { lat: vec![0; 2 * Self::HALF_BINS], lon: vec![0; 2 * Self::HALF_BINS] }
+    }
+
+    /// The bin edges, metres: -0.6, -0.55, ..., 0.6.
+    pub fn edges() -> Vec<f64> {
+        (0..=2 * Self::HALF_BINS)
+            .map(|i| (i as f64 - Self::HALF_BINS as f64) * Self::WIDTH)
+            .collect()
+    }
+
+    fn bin(value: f64) -> usize {
+        let i = (value / Self::WIDTH).floor() + Self::HALF_BINS as f64;
+        i.clamp(0.0, (2 * Self::HALF_BINS - 1) as f64) as usize
+    }
+
+    fn add(&mut self, sde: egolab_metrics::Sde) {
+        self.lat[Self::bin(sde.lat)] += 1;
+        self.lon[Self::bin(sde.lon)] += 1;
+    }
+
+    fn merge(&mut self, other: &Histogram) {
+        for (a, b) in self.lat.iter_mut().zip(&other.lat) {
+            *a += b;
+        }
+        for (a, b) in self.lon.iter_mut().zip(&other.lon) {
+            *a += b;
+        }
+    }
+}
+
+/// The supplement's sweeps of one configuration, at t = 0.
+#[derive(Clone, Debug)]
+pub struct Sweeps {
+    /// One evaluation per [`DELTAS`] value (beta = 3).
+    pub delta: Vec<Evaluation>,
+    /// One evaluation per [`BETAS`] value (delta = 0.2 m).
+    pub beta: Vec<Evaluation>,
+}
+
+/// One configuration's results over every episode, merged in episode order.
+#[derive(Clone, Debug)]
+pub struct ConfigResult {
+    /// The metrics of every frame (default settings).
+    pub evaluation: Evaluation,
+    /// The same with `iou_region = "box"` (the paper's IoU), for the primary configuration.
+    pub box_iou: Option<Evaluation>,
+    /// The delta and beta sweeps, for box representations.
+    pub sweeps: Option<Sweeps>,
+    /// Per episode, the collision sums at each time (default IoU regions): what the
+    /// bootstrap resamples.
+    pub curves: Vec<BTreeMap<TimeKey, CollisionSums>>,
+    /// The same with box IoU, for the primary configuration.
+    pub box_curves: Vec<BTreeMap<TimeKey, CollisionSums>>,
+    /// mSDE at t = 0 by the distance buckets of Table 2: (sum, pairs).
+    pub buckets: [(f64, u64); 4],
+    /// Signed SDE at t = 0.
+    pub histogram: Histogram,
+    /// CVC fallbacks.
+    pub counts: Counts,
+    /// Every per-pair, per-time record, when asked for.
+    pub records: Vec<PairRecord>,
+}
+
+/// A time as an exact, ordered key (times are compared exactly, metrics.md rule 14).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct TimeKey(u64);
+
+impl TimeKey {
+    /// The key of `t_s` (non-negative).
+    pub fn of(t_s: f64) -> TimeKey {
+        TimeKey((t_s + 0.0).to_bits())
+    }
+
+    /// Seconds.
+    pub fn seconds(self) -> f64 {
+        f64::from_bits(self.0)
+    }
+}
+
+/// A finished study.
+#[derive(Clone, Debug)]
+pub struct Study {
+    /// The scenarios, in the order given.
+    pub scenarios: Vec<Provenance>,
+    /// The configurations; the first is the primary one.
+    pub configurations: Vec<Configuration>,
+    /// One per configuration, in the same order.
+    pub results: Vec<ConfigResult>,
+    /// Episodes run over all scenarios.
+    pub episodes: u64,
+}
+
+impl Study {
+    /// Pair-times scored over all configurations (known pairs times the times each is alive).
+    pub fn pair_times(&self) -> u64 {
+        self.results.iter().flat_map(|r| &r.curves).flat_map(|c| c.values()).map(|s| s.pairs).sum()
+    }
+}
+
+/// Run the study of `files`, each with the SHA-256 of its bytes (for the provenance).
+pub fn study(
+    files: &[(&ScenarioFile, &str)],
+    options: StudyOptions<'_>,
+) -> Result<Study, RunError> {
+    let configurations = options.configurations;
+    assert!(!configurations.is_empty(), "a study needs a configuration");
+    let mut results: Vec<ConfigResult> = configurations
+        .iter()
+        .enumerate()
+        .map(|(idx, c)| ConfigResult::new(idx == 0, c.shape == ShapeKind::Box))
+        .collect();
+    let mut scenarios = Vec::new();
+    let mut total = 0;
+    for &(file, sha256) in files {
+        let seed = options.seed.unwrap_or(file.seed());
+        let episodes = options.episodes.unwrap_or(file.episodes());
+        // Each preset is read once per file (presets live beside their scenario).
+        let presets: Vec<(Detector, Preset)> = configurations
+            .iter()
+            .map(|c| {
+                let detector =
+                    Detector { preset: c.preset.clone(), shape: c.shape, cvc_padding: 0.0 };
+                file.read_preset(&c.preset).map(|preset| (detector, preset))
+            })
+            .collect::<Result<_, _>>()?;
+        let per_episode: Vec<EpisodeResult> = (0..episodes)
+            .into_par_iter()
+            .map(|episode_idx| -> Result<_, RunError> {
+                let (scenario, episode) = plan(file, seed, episode_idx)?;
+                let record = episode.run();
+                let mut out = Vec::with_capacity(presets.len());
+                for (idx, (detector, preset)) in presets.iter().enumerate() {
+                    let scenario = with_detector(&scenario, detector, preset, seed, episode_idx)?;
+                    out.push(episode::perceive_and_score(
+                        &scenario,
+                        &file.name(),
+                        episode_idx,
+                        &episode,
+                        &record,
+                        episode::Scoring {
+                            configuration: idx,
+                            box_iou: idx == 0,
+                            sweeps: detector.shape == ShapeKind::Box,
+                            records: options.records,
+                        },
+                    ));
+                }
+                if let Some(progress) = options.progress {
+                    progress();
+                }
+                Ok(out)
+            })
+            .collect::<Result<_, _>>()?;
+        for episode in per_episode {
+            for (result, part) in results.iter_mut().zip(episode) {
+                result.merge(part);
+            }
+        }
+        scenarios.push(Provenance {
+            path: file.source().name().to_owned(),
+            name: file.name(),
+            sha256: sha256.to_owned(),
+            seed,
+            episodes,
+        });
+        total += episodes;
+    }
+    Ok(Study { scenarios, configurations: configurations.to_vec(), results, episodes: total })
+}
+
+/// The evaluation of an empty configuration.
+fn evaluation(config: Config) -> Evaluation {
+    Evaluation::new(config).expect("the study's settings are valid")
+}

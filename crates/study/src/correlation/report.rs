@@ -1,0 +1,278 @@
+//! The study's files: `report.md` with its figures (PNG and SVG), `results.json` (provenance,
+//! every table, the findings and each configuration's aggregate `egolab.metrics/1`), a CSV
+//! per table and, when asked for, `records.csv`. Wall-clock figures are not here: they would
+//! make `results.json` differ between identical runs (the CLI writes `run-info.json`).
+
+use super::Study;
+use super::findings::findings;
+use super::plots::figures;
+use super::stats::RESAMPLES;
+use super::tables::{Cell, Table, Tables, bootstrap_seed};
+use serde::Serialize;
+use serde_json::value::RawValue;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+/// One file of the report folder.
+pub struct ReportFile {
+    /// Its name in the folder.
+    pub name: String,
+    /// Its bytes.
+    pub bytes: Vec<u8>,
+}
+
+#[derive(Serialize)]
+struct ScenarioOut<'a> {
+    path: &'a str,
+    name: &'a str,
+    sha256: &'a str,
+    seed: u64,
+    episodes: u64,
+}
+
+#[derive(Serialize)]
+struct Bootstrap {
+    resamples: usize,
+    seed: u64,
+    interval: &'static str,
+}
+
+#[derive(Serialize)]
+struct ProvenanceOut<'a> {
+    egolab_version: &'static str,
+    scenarios: Vec<ScenarioOut<'a>>,
+    episodes: u64,
+    configurations: Vec<String>,
+    primary: String,
+    bootstrap: Bootstrap,
+}
+
+#[derive(Serialize)]
+struct Results<'a> {
+    format: &'static str,
+    provenance: ProvenanceOut<'a>,
+    findings: &'a [String],
+    tables: BTreeMap<&'static str, &'a Table>,
+    metrics: BTreeMap<String, Box<RawValue>>,
+}
+
+/// The format name of `results.json`.
+pub const RESULTS_FORMAT: &str = "egolab.study/1";
+
+/// Every file of the report of `study`, in a fixed order; the same study gives the same bytes.
+pub fn render(study: &Study, tables: &Tables) -> Result<Vec<ReportFile>, String> {
+    let findings = findings(study, tables);
+    let figures = figures(study, tables)?;
+    let mut files = Vec::new();
+    let mut metrics = BTreeMap::new();
+    for (c, (result, report)) in
+        study.configurations.iter().zip(study.results.iter().zip(&tables.reports))
+    {
+        let mut bytes = Vec::new();
+        egolab_frames::write_metrics_json(&mut bytes, result.evaluation.config(), report, &[])
+            .map_err(|e| e.to_string())?;
+        let text = String::from_utf8(bytes).map_err(|e| e.to_string())?;
+        metrics.insert(
+            c.name(),
+            RawValue::from_string(text.trim_end().to_owned()).map_err(|e| e.to_string())?,
+        );
+    }
+    let results = Results {
+        format: RESULTS_FORMAT,
+        provenance: ProvenanceOut {
+            egolab_version: env!("CARGO_PKG_VERSION"),
+            scenarios: study
+                .scenarios
+                .iter()
+                .map(|s| ScenarioOut {
+                    path: &s.path,
+                    name: &s.name,
+                    sha256: &s.sha256,
+                    seed: s.seed,
+                    episodes: s.episodes,
+                })
+                .collect(),
+            episodes: study.episodes,
+            configurations: study.configurations.iter().map(|c| c.name()).collect(),
+            primary: study.configurations[0].name(),
+            bootstrap: Bootstrap {
+                resamples: RESAMPLES,
+                seed: bootstrap_seed(study),
+                interval: "95% percentile, episodes resampled with replacement",
+            },
+        },
+        findings: &findings,
+        tables: tables.tables.iter().map(|t| (t.name, t)).collect(),
+        metrics,
+    };
+    let mut json = serde_json::to_vec_pretty(&results).map_err(|e| e.to_string())?;
+    json.push(b'\n');
+    files.push(ReportFile {
+        name: "report.md".into(),
+        bytes: markdown(study, tables, &findings, &figures).into_bytes(),
+    });
+    files.push(ReportFile { name: "results.json".into(), bytes: json });
+    for table in &tables.tables {
+        files.push(ReportFile {
+            name: format!("{}.csv", table.name),
+            bytes: table.csv().into_bytes(),
+        });
+    }
+    for figure in figures {
+        files.push(ReportFile { name: format!("{}.png", figure.name), bytes: figure.png });
+        files.push(ReportFile {
+            name: format!("{}.svg", figure.name),
+            bytes: figure.svg.into_bytes(),
+        });
+    }
+    if study.results.iter().any(|r| !r.records.is_empty()) {
+        files.push(ReportFile {
+            name: "records.csv".into(),
+            bytes: records_csv(study).into_bytes(),
+        });
+    }
+    Ok(files)
+}
+
+fn records_csv(study: &Study) -> String {
+    let mut out = String::from(
+        "configuration,frame,gt,detection,iou,t,sde,sde_lat,sde_lon,gt_collision,pred_collision\n",
+    );
+    for result in &study.results {
+        for r in &result.records {
+            let _ = writeln!(
+                out,
+                "{},{},{},{},{},{:?},{:?},{:?},{:?},{},{}",
+                study.configurations[r.configuration].name(),
+                r.frame,
+                r.gt,
+                r.detection,
+                r.iou.map_or(String::new(), |v| format!("{v:?}")),
+                r.t_s,
+                r.sde.value(),
+                r.sde.lat,
+                r.sde.lon,
+                r.gt_collision,
+                r.pred_collision
+            );
+        }
+    }
+    out
+}
+
+/// A table as Markdown, numbers to three decimals, undefined values as "n/a".
+fn md_table(table: &Table, keep: impl Fn(&[Cell]) -> bool) -> String {
+    let mut s = format!(
+        "| {} |\n|{}|\n",
+        table.columns.join(" | "),
+        table.columns.iter().map(|_| "---").collect::<Vec<_>>().join("|")
+    );
+    for row in table.rows.iter().filter(|r| keep(r)) {
+        let cells: Vec<String> = row
+            .iter()
+            .map(|c| match c {
+                Cell::Text(t) => t.clone(),
+                Cell::Number(Some(v)) => format!("{v:.3}"),
+                Cell::Number(None) => "n/a".into(),
+                Cell::Count(n) => n.to_string(),
+            })
+            .collect();
+        let _ = writeln!(s, "| {} |", cells.join(" | "));
+    }
+    s
+}
+
+fn markdown(
+    study: &Study,
+    tables: &Tables,
+    findings: &[String],
+    figures: &[super::plots::Figure],
+) -> String {
+    let mut s = String::new();
+    let primary = study.configurations[0].name();
+    let _ = writeln!(s, "# The collision correlation study\n");
+    let scenarios: Vec<String> = study
+        .scenarios
+        .iter()
+        .map(|p| {
+            format!(
+                "`{}` ({}, seed {}, {} episodes, SHA-256 `{}`)",
+                p.path,
+                p.name,
+                p.seed,
+                p.episodes,
+                p.sha256.get(..12).unwrap_or(&p.sha256)
+            )
+        })
+        .collect();
+    let _ = writeln!(
+        s,
+        "{} episodes of {}, each perceived by {} configurations (detector preset and shape) from the same simulated world and lidar scans. The primary configuration, whose collision cases Table 1 and Fig. 3 show, is **{primary}**. egolab {}; every number below is in `results.json` and in the CSV file named with each table. Bootstrap intervals: {RESAMPLES} resamples of the episodes, 95% percentile.\n",
+        study.episodes,
+        scenarios.join(", "),
+        study.configurations.len(),
+        env!("CARGO_PKG_VERSION"),
+    );
+    let _ = writeln!(s, "## What this shows\n");
+    for f in findings {
+        let _ = writeln!(s, "- {f}");
+    }
+    let figure = |s: &mut String, name: &str| {
+        if let Some(f) = figures.iter().find(|f| f.name == name) {
+            let _ = writeln!(
+                s,
+                "![{}]({}.png)\n\n*{}* ([SVG]({}.svg))\n",
+                f.caption, f.name, f.caption, f.name
+            );
+        }
+    };
+    let _ = writeln!(s, "\n## Table 1: IoU and SDE of TP and FP/FN collision cases\n");
+    let _ = writeln!(
+        s,
+        "{primary}, cases pooled over t = 0 to the horizon, the paper's values (Waymo Open Dataset, PV-RCNN) beside ours; IoU against the true outline (our default) and against the annotated box (the paper's). `table1.csv`.\n"
+    );
+    s.push_str(&md_table(tables.table("table1"), |_| true));
+    let _ = writeln!(s, "\n## Fig. 3: CDA, mIoU and mSDE@t against time\n");
+    figure(&mut s, "fig3");
+    let _ = writeln!(s, "Correlation with CDA across t (`fig3_correlations.csv`):\n");
+    s.push_str(&md_table(tables.table("fig3_correlations"), |_| true));
+    let _ = writeln!(s, "\nThe curves (`fig3_curves.csv`):\n");
+    s.push_str(&md_table(tables.table("fig3_curves"), |_| true));
+    let _ = writeln!(s, "\n## Table 2: mSDE by distance\n");
+    let _ = writeln!(
+        s,
+        "Mean SDE at t = 0 (m) of known pairs by the ground truth's distance from the ego; the paper's where it reports one (`table2.csv`).\n"
+    );
+    s.push_str(&md_table(tables.table("table2"), |_| true));
+    let _ = writeln!(s, "\n## Tables 3-4: SDE-APD, IoU-APD and IoU-AP\n");
+    let _ = writeln!(
+        s,
+        "At t = 0, every configuration (`ap.csv`; by distance in `ap_by_distance.csv`, by time in `ap_by_t.csv`).\n"
+    );
+    s.push_str(&md_table(tables.table("ap"), |_| true));
+    let _ = writeln!(s, "\n## Fig. 6: SDE-AP and IoU-AP by distance\n");
+    figure(&mut s, "fig6_ap_by_distance");
+    let _ = writeln!(s, "## Fig. 7-8: SDE-APD@t by representation\n");
+    figure(&mut s, "fig7_sde_apd_by_t");
+    let _ = writeln!(s, "## Supplement: SDE-APD against delta and beta\n");
+    figure(&mut s, "fig_sweeps");
+    s.push_str(&md_table(tables.table("sweep_delta"), |_| true));
+    s.push('\n');
+    s.push_str(&md_table(tables.table("sweep_beta"), |_| true));
+    let _ = writeln!(s, "\n## Supplement: lateral and longitudinal composition of SDE\n");
+    let _ = writeln!(
+        s,
+        "|SDE_lat| and |SDE_lon| at t = 0 over known pairs; `lat_max_share`: the share of pairs where |SDE_lat| is the larger (ties apart). `composition.csv`.\n"
+    );
+    s.push_str(&md_table(tables.table("composition"), |_| true));
+    let _ = writeln!(s, "\n## Supplement: signed SDE\n");
+    figure(&mut s, "fig_sde_histogram");
+    let _ = writeln!(s, "Every configuration's counts are in `sde_histogram.csv`.\n");
+    let _ = writeln!(s, "## CVC fallbacks\n");
+    let _ = writeln!(
+        s,
+        "CVC detections with fewer than 3 non-collinear points inside the box, reported as the box (`cvc_fallbacks.csv`).\n"
+    );
+    s.push_str(&md_table(tables.table("cvc_fallbacks"), |_| true));
+    s
+}

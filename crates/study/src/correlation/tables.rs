@@ -1,0 +1,495 @@
+//! The study's numbers: every configuration's report, Fig. 3's curve and correlations, and
+//! the tables of `results.json` and the CSV files.
+
+use super::stats::{Against, CollisionSums, Curve, Interval, bootstrap, pooled};
+use super::{BETAS, DELTAS, Histogram, Study, shape_name};
+use crate::calibration::PAPER;
+use egolab_metrics::{CaseStats, Report, Table1};
+use serde::ser::{SerializeMap, SerializeSeq};
+
+/// The paper's Table 1 (metrics.md): IoU mean, median; SDE mean, median (m); TP, then FP/FN.
+pub const PAPER_TABLE1: [[f64; 4]; 2] =
+    [[0.903, 0.912, 0.114, 0.094], [0.904, 0.903, 0.162, 0.153]];
+
+/// The paper's lat/lon composition of PV-RCNN's SDE (metrics.md): |SDE_lat| mean, median,
+/// |SDE_lon| mean, median (m), and the share of cases where lat is the max.
+pub const PAPER_COMPOSITION: [f64; 5] = [0.17, 0.12, 0.17, 0.11, 0.52];
+
+/// One cell of a table.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Cell {
+    /// A name.
+    Text(String),
+    /// A value; `None` where undefined (written `null`, and empty in CSV).
+    Number(Option<f64>),
+    /// A count.
+    Count(u64),
+}
+
+/// A table of `results.json` and its CSV file `{name}.csv`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Table {
+    /// The file stem and JSON key.
+    pub name: &'static str,
+    /// Column names.
+    pub columns: Vec<&'static str>,
+    /// Rows, each with one cell per column.
+    pub rows: Vec<Vec<Cell>>,
+}
+
+impl serde::Serialize for Table {
+    /// An array of objects whose keys are the columns, in column order.
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        struct Row<'a>(&'a [&'static str], &'a [Cell]);
+        impl serde::Serialize for Row<'_> {
+            fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+                let mut map = serializer.serialize_map(Some(self.0.len()))?;
+                for (column, cell) in self.0.iter().zip(self.1) {
+                    match cell {
+                        Cell::Text(text) => map.serialize_entry(column, text)?,
+                        Cell::Number(value) => map.serialize_entry(column, value)?,
+                        Cell::Count(count) => map.serialize_entry(column, count)?,
+                    }
+                }
+                map.end()
+            }
+        }
+        let mut seq = serializer.serialize_seq(Some(self.rows.len()))?;
+        for row in &self.rows {
+            seq.serialize_element(&Row(&self.columns, row))?;
+        }
+        seq.end()
+    }
+}
+
+impl Table {
+    /// RFC 4180 CSV with a header line; numbers in shortest round-trip form.
+    pub fn csv(&self) -> String {
+        let mut out = self.columns.join(",");
+        out.push('\n');
+        for row in &self.rows {
+            let cells: Vec<String> = row
+                .iter()
+                .map(|cell| match cell {
+                    Cell::Text(text) if text.contains([',', '"', '\n']) => {
+                        format!("\"{}\"", text.replace('"', "\"\""))
+                    }
+                    Cell::Text(text) => text.clone(),
+                    Cell::Number(Some(v)) => format!("{v:?}"),
+                    Cell::Number(None) => String::new(),
+                    Cell::Count(n) => n.to_string(),
+                })
+                .collect();
+            out.push_str(&cells.join(","));
+            out.push('\n');
+        }
+        out
+    }
+}
+
+/// Fig. 3 at one time: the primary configuration's collision sums.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CurvePoint {
+    /// Seconds.
+    pub t_s: f64,
+    /// With IoU of the default regions (true outlines).
+    pub sums: CollisionSums,
+    /// With box IoU, the paper's (same cases, other IoU).
+    pub box_sums: Option<CollisionSums>,
+}
+
+/// Everything the report shows, computed once from a [`Study`].
+#[derive(Clone, Debug)]
+pub struct Tables {
+    /// Each configuration's report (default settings), in the study's order.
+    pub reports: Vec<Report>,
+    /// The primary configuration's report with box IoU.
+    pub box_report: Option<Report>,
+    /// Fig. 3, by time.
+    pub curve: Vec<CurvePoint>,
+    /// Fig. 3's correlations with CDA: (what, [Pearson, Spearman]).
+    pub correlations: Vec<(&'static str, [Interval; 2])>,
+    /// Per configuration, the delta and beta sweeps' reports (box representations).
+    pub sweeps: Vec<Option<(Vec<Report>, Vec<Report>)>>,
+    /// Every table of `results.json`, in report order.
+    pub tables: Vec<Table>,
+}
+
+/// The seed of the bootstrap's stream: the first scenario's, so a study is reproducible from
+/// its inputs alone.
+pub fn bootstrap_seed(study: &Study) -> u64 {
+    study.scenarios.first().map_or(0, |s| s.seed)
+}
+
+impl Tables {
+    /// The study's numbers.
+    pub fn of(study: &Study) -> Tables {
+        let reports: Vec<Report> = study.results.iter().map(|r| r.evaluation.finish()).collect();
+        let primary = &study.results[0];
+        let box_report = primary.box_iou.as_ref().map(|e| e.finish());
+        let all = |curves: &[Curve]| pooled(curves, &vec![1; curves.len()]);
+        let boundary = all(&primary.curves);
+        let boxes = all(&primary.box_curves);
+        let curve: Vec<CurvePoint> = boundary
+            .iter()
+            .map(|(t, sums)| CurvePoint {
+                t_s: t.seconds(),
+                sums: *sums,
+                box_sums: boxes.get(t).copied(),
+            })
+            .collect();
+        let seed = bootstrap_seed(study);
+        let mut correlations = vec![
+            ("mSDE@t", bootstrap(&primary.curves, Against::Sde, seed, "bootstrap/sde")),
+            ("mIoU", bootstrap(&primary.curves, Against::Iou, seed, "bootstrap/iou")),
+        ];
+        if !primary.box_curves.is_empty() {
+            correlations.push((
+                "mIoU (box IoU)",
+                bootstrap(&primary.box_curves, Against::Iou, seed, "bootstrap/iou-box"),
+            ));
+        }
+        let sweeps = study
+            .results
+            .iter()
+            .map(|r| {
+                r.sweeps.as_ref().map(|s| {
+                    (
+                        s.delta.iter().map(|e| e.finish()).collect(),
+                        s.beta.iter().map(|e| e.finish()).collect(),
+                    )
+                })
+            })
+            .collect();
+        let mut tables =
+            Tables { reports, box_report, curve, correlations, sweeps, tables: vec![] };
+        tables.tables = tables.build(study);
+        tables
+    }
+
+    fn build(&self, study: &Study) -> Vec<Table> {
+        let names: Vec<String> = study.configurations.iter().map(|c| c.name()).collect();
+        let text = |s: &str| Cell::Text(s.to_owned());
+        let num = Cell::Number;
+        let mut out = Vec::new();
+
+        // Table 1, both IoU regions, next to the paper.
+        let mut rows = Vec::new();
+        let t1 = |iou: &str, t: &Table1, rows: &mut Vec<Vec<Cell>>| {
+            for (cases, stats, paper) in
+                [("TP", &t.tp, PAPER_TABLE1[0]), ("FP/FN", &t.fpfn, PAPER_TABLE1[1])]
+            {
+                let s: &CaseStats = stats;
+                rows.push(vec![
+                    text(iou),
+                    text(cases),
+                    num(s.iou_mean),
+                    num(Some(paper[0])),
+                    num(s.iou_median),
+                    num(Some(paper[1])),
+                    num(s.sde_mean),
+                    num(Some(paper[2])),
+                    num(s.sde_median),
+                    num(Some(paper[3])),
+                ]);
+            }
+        };
+        t1("true outline", &self.reports[0].table1, &mut rows);
+        if let Some(b) = &self.box_report {
+            t1("box", &b.table1, &mut rows);
+        }
+        out.push(Table {
+            name: "table1",
+            columns: vec![
+                "iou_against",
+                "cases",
+                "iou_mean",
+                "paper_iou_mean",
+                "iou_median",
+                "paper_iou_median",
+                "sde_mean",
+                "paper_sde_mean",
+                "sde_median",
+                "paper_sde_median",
+            ],
+            rows,
+        });
+
+        // Fig. 3: the curves and the correlations.
+        out.push(Table {
+            name: "fig3_curves",
+            columns: vec!["t", "pair_times", "tp", "fp", "fn", "cda", "miou", "miou_box", "msde"],
+            rows: self
+                .curve
+                .iter()
+                .map(|p| {
+                    vec![
+                        num(Some(p.t_s)),
+                        Cell::Count(p.sums.pairs),
+                        Cell::Count(p.sums.tp),
+                        Cell::Count(p.sums.fp),
+                        Cell::Count(p.sums.fn_),
+                        num(p.sums.cda()),
+                        num(p.sums.miou()),
+                        num(p.box_sums.and_then(|s| s.miou())),
+                        num(p.sums.msde()),
+                    ]
+                })
+                .collect(),
+        });
+        out.push(Table {
+            name: "fig3_correlations",
+            columns: vec![
+                "metric",
+                "pearson",
+                "pearson_low",
+                "pearson_high",
+                "spearman",
+                "spearman_low",
+                "spearman_high",
+            ],
+            rows: self
+                .correlations
+                .iter()
+                .map(|(what, [p, s])| {
+                    vec![
+                        text(what),
+                        num(p.estimate),
+                        num(p.low),
+                        num(p.high),
+                        num(s.estimate),
+                        num(s.low),
+                        num(s.high),
+                    ]
+                })
+                .collect(),
+        });
+
+        // Table 2: mSDE by distance, every configuration, the paper's where it has one.
+        out.push(Table {
+            name: "table2",
+            columns: vec![
+                "configuration",
+                "msde_0_5",
+                "msde_5_10",
+                "msde_10_20",
+                "msde_20_40",
+                "pairs_0_5",
+                "pairs_5_10",
+                "pairs_10_20",
+                "pairs_20_40",
+                "paper_0_5",
+                "paper_5_10",
+                "paper_10_20",
+                "paper_20_40",
+            ],
+            rows: study
+                .configurations
+                .iter()
+                .zip(&study.results)
+                .map(|(c, r)| {
+                    let paper = PAPER
+                        .iter()
+                        .find(|(p, s, _)| *p == c.preset && *s == c.shape)
+                        .map(|(_, _, v)| *v);
+                    let mut row = vec![text(&c.name())];
+                    row.extend(
+                        r.buckets.iter().map(|(sum, n)| num((*n > 0).then(|| sum / *n as f64))),
+                    );
+                    row.extend(r.buckets.iter().map(|(_, n)| Cell::Count(*n)));
+                    row.extend((0..4).map(|b| num(paper.map(|p| p[b]))));
+                    row
+                })
+                .collect(),
+        });
+
+        // Tables 3-4: AP per configuration.
+        out.push(Table {
+            name: "ap",
+            columns: vec![
+                "configuration",
+                "sde_apd",
+                "iou_apd",
+                "sde_ap",
+                "iou_ap",
+                "detections",
+                "ground_truths",
+            ],
+            rows: names
+                .iter()
+                .zip(&self.reports)
+                .map(|(n, r)| {
+                    vec![
+                        text(n),
+                        num(r.sde_apd),
+                        num(r.iou_apd),
+                        num(r.sde_ap),
+                        num(r.iou_ap),
+                        Cell::Count(r.n_detections),
+                        Cell::Count(r.n_ground_truth),
+                    ]
+                })
+                .collect(),
+        });
+        // Fig. 6: SDE-AP and IoU-AP by distance.
+        out.push(Table {
+            name: "ap_by_distance",
+            columns: vec!["configuration", "min", "max", "sde_ap", "iou_ap"],
+            rows: names
+                .iter()
+                .zip(&self.reports)
+                .flat_map(|(n, r)| {
+                    r.buckets.iter().map(move |b| {
+                        vec![
+                            text(n),
+                            num(Some(b.min_m)),
+                            num(Some(b.max_m)),
+                            num(b.sde_ap),
+                            num(b.iou_ap),
+                        ]
+                    })
+                })
+                .collect(),
+        });
+        // Fig. 7-8: SDE-AP@t and SDE-APD@t.
+        out.push(Table {
+            name: "ap_by_t",
+            columns: vec!["configuration", "t", "sde_ap", "sde_apd"],
+            rows: names
+                .iter()
+                .zip(&self.reports)
+                .flat_map(|(n, r)| {
+                    r.ap_by_t.iter().map(move |a| {
+                        vec![text(n), num(Some(a.t_s)), num(a.sde_ap), num(a.sde_apd)]
+                    })
+                })
+                .collect(),
+        });
+        // The supplement's sweeps.
+        let mut delta_rows = Vec::new();
+        let mut beta_rows = Vec::new();
+        for (n, sweeps) in names.iter().zip(&self.sweeps) {
+            let Some((delta, beta)) = sweeps else { continue };
+            for (d, r) in DELTAS.iter().zip(delta) {
+                delta_rows.push(vec![text(n), num(Some(*d)), num(r.sde_apd)]);
+            }
+            for (b, r) in BETAS.iter().zip(beta) {
+                beta_rows.push(vec![text(n), num(Some(*b)), num(r.sde_apd), num(r.iou_apd)]);
+            }
+        }
+        out.push(Table {
+            name: "sweep_delta",
+            columns: vec!["configuration", "delta", "sde_apd"],
+            rows: delta_rows,
+        });
+        out.push(Table {
+            name: "sweep_beta",
+            columns: vec!["configuration", "beta", "sde_apd", "iou_apd"],
+            rows: beta_rows,
+        });
+
+        // The lat/lon composition, the paper's for PV-RCNN boxes beside it.
+        let mut rows: Vec<Vec<Cell>> = names
+            .iter()
+            .zip(&self.reports)
+            .map(|(n, r)| {
+                let s = &r.sde_summary;
+                let share = (s.n > 0).then(|| s.lat_max as f64 / s.n as f64);
+                vec![
+                    text(n),
+                    Cell::Count(s.n as u64),
+                    num(s.sde_mean),
+                    num(s.sde_median),
+                    num(s.lat_mean),
+                    num(s.lat_median),
+                    num(s.lon_mean),
+                    num(s.lon_median),
+                    num(share),
+                    Cell::Count(s.ties as u64),
+                ]
+            })
+            .collect();
+        let p = PAPER_COMPOSITION;
+        rows.push(vec![
+            text("paper: PV-RCNN box"),
+            Cell::Number(None),
+            Cell::Number(None),
+            Cell::Number(None),
+            num(Some(p[0])),
+            num(Some(p[1])),
+            num(Some(p[2])),
+            num(Some(p[3])),
+            num(Some(p[4])),
+            Cell::Number(None),
+        ]);
+        out.push(Table {
+            name: "composition",
+            columns: vec![
+                "configuration",
+                "pairs",
+                "sde_mean",
+                "sde_median",
+                "lat_mean",
+                "lat_median",
+                "lon_mean",
+                "lon_median",
+                "lat_max_share",
+                "ties",
+            ],
+            rows,
+        });
+
+        // The signed SDE histogram.
+        let edges = Histogram::edges();
+        out.push(Table {
+            name: "sde_histogram",
+            columns: vec!["configuration", "min", "max", "lat", "lon"],
+            rows: names
+                .iter()
+                .zip(&study.results)
+                .flat_map(|(n, r)| {
+                    let edges = &edges;
+                    r.histogram.lat.iter().zip(&r.histogram.lon).enumerate().map(
+                        move |(i, (lat, lon))| {
+                            vec![
+                                text(n),
+                                num(Some(edges[i])),
+                                num(Some(edges[i + 1])),
+                                Cell::Count(*lat),
+                                Cell::Count(*lon),
+                            ]
+                        },
+                    )
+                })
+                .collect(),
+        });
+        out.push(Table {
+            name: "cvc_fallbacks",
+            columns: vec!["configuration", "cvc_detections", "fallbacks"],
+            rows: study
+                .configurations
+                .iter()
+                .zip(&study.results)
+                .filter(|(c, _)| shape_name(c.shape) == "CVC")
+                .map(|(c, r)| {
+                    vec![
+                        text(&c.name()),
+                        Cell::Count(r.counts.cvc),
+                        Cell::Count(r.counts.cvc_fallbacks),
+                    ]
+                })
+                .collect(),
+        });
+        out
+    }
+
+    /// The table named `name`.
+    pub fn table(&self, name: &str) -> &Table {
+        self.tables.iter().find(|t| t.name == name).expect("the study builds every table")
+    }
+
+    /// SDE-APD@t of configuration `idx`: (t, value) at every time.
+    pub fn sde_apd_by_t(&self, idx: usize) -> Vec<(f64, Option<f64>)> {
+        self.reports[idx].ap_by_t.iter().map(|a| (a.t_s, a.sde_apd)).collect()
+    }
+}
