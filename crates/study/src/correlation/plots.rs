@@ -107,11 +107,37 @@ where
             .label_font((FONT, 13))
             .background_style(WHITE.mix(0.85))
             .border_style(RGBColor(180, 180, 180))
-            .position(SeriesLabelPosition::UpperRight)
+            .position(legend_corner(panel))
             .draw()
             .map_err(e)?;
     }
     Ok(())
+}
+
+/// The corner of the panel whose third (in x and in y) holds the fewest points, where the
+/// legend hides the least.
+fn legend_corner(panel: &Panel) -> SeriesLabelPosition {
+    let (x0, x1, y0, y1) = (panel.x.0, panel.x.1, panel.y.0, panel.y.1);
+    let count = |right: bool, top: bool| {
+        panel
+            .lines
+            .iter()
+            .flat_map(|l| &l.points)
+            .filter(|(x, y)| {
+                let (u, v) = ((x - x0) / (x1 - x0), (y - y0) / (y1 - y0));
+                (if right { u > 0.6 } else { u < 0.4 }) && (if top { v > 0.55 } else { v < 0.45 })
+            })
+            .count()
+    };
+    [
+        (SeriesLabelPosition::UpperRight, count(true, true)),
+        (SeriesLabelPosition::LowerRight, count(true, false)),
+        (SeriesLabelPosition::UpperLeft, count(false, true)),
+        (SeriesLabelPosition::LowerLeft, count(false, false)),
+    ]
+    .into_iter()
+    .min_by_key(|(_, n)| *n)
+    .map_or(SeriesLabelPosition::UpperRight, |(corner, _)| corner)
 }
 
 fn render(
@@ -152,8 +178,8 @@ fn render(
     Ok(Figure { name, caption, png, svg })
 }
 
-/// A y range that holds `values` with a margin (a wider one above, for the legend), from 0
-/// when all are non-negative and `floor_zero`.
+/// A y range that holds `values` with a margin, from 0 when all are non-negative and
+/// `floor_zero`.
 fn y_range(values: impl Iterator<Item = f64>, floor_zero: bool) -> (f64, f64) {
     let (lo, hi) =
         values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
@@ -162,8 +188,7 @@ fn y_range(values: impl Iterator<Item = f64>, floor_zero: bool) -> (f64, f64) {
     }
     let lo = if floor_zero && lo >= 0.0 { 0.0 } else { lo };
     let pad = ((hi - lo) * 0.1).max(1e-3);
-    // More room above, where the legend goes.
-    (if floor_zero && lo == 0.0 { 0.0 } else { lo - pad }, hi + 3.0 * pad)
+    (if floor_zero && lo == 0.0 { 0.0 } else { lo - pad }, hi + pad)
 }
 
 fn lines_range(lines: &[Line], floor_zero: bool) -> (f64, f64) {
