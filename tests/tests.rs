@@ -7,6 +7,7 @@ mod cli_eval;
 mod cli_run;
 mod cli_study;
 mod iou_oracle;
+mod metric_behaviour;
 mod metrics_oracle;
 mod recording;
 mod scenario_library;
