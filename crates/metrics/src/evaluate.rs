@@ -44,16 +44,18 @@ pub struct PairResult {
 }
 
 /// A time, as an exact ordered key (times are compared exactly, metrics.md rule 14).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-struct TimeKey(u64);
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct TimeKey(u64);
 
 impl TimeKey {
-    fn of(t_s: f64) -> TimeKey {
+    /// The key of `t_s` (non-negative seconds).
+    pub fn of(t_s: f64) -> TimeKey {
         // Non-negative doubles order like their bits; + 0.0 folds -0 into 0.
         TimeKey((t_s + 0.0).to_bits())
     }
 
-    fn seconds(self) -> f64 {
+    /// Seconds.
+    pub fn seconds(self) -> f64 {
         f64::from_bits(self.0)
     }
 }

@@ -48,7 +48,7 @@ pub use collision::{
 };
 pub use config::{Config, DistanceBucket, IouRegion};
 pub use error::MetricsError;
-pub use evaluate::{Evaluation, NO_CLASS, PairAtTime, PairResult};
+pub use evaluate::{Evaluation, NO_CLASS, PairAtTime, PairResult, TimeKey};
 pub use exact_sum::ExactSum;
 pub use frame::{Boundary, Detection, DetectionShape, Ego, Frame, GroundTruth, TimedPose};
 pub use matching::Criterion;

@@ -67,10 +67,10 @@ impl Vertical {
     /// return moves inwards along its own side (sides in y, front and rear in x).
     fn seen(&self, outline: &Outline, pose: Pose2, distance: f64, point: Vec2) -> Option<Vec2> {
         let lowest = self.height - distance * self.lowest_tan;
-        let inset = outline.profile.inset_above(lowest)?;
-        if inset <= 0.0 && lowest <= outline.profile.shoulder {
+        if lowest <= outline.profile.shoulder {
             return Some(point);
         }
+        let inset = outline.profile.inset_above(lowest)?;
         let (hl, hw) = (outline.length / 2.0, outline.width / 2.0);
         let local = pose.to_local(point);
         if local.y.abs() > hw {

@@ -25,6 +25,7 @@ pub use stats::{CollisionSums, Interval};
 pub use tables::Tables;
 
 use crate::run::{RunError, plan, with_detector};
+pub use egolab_metrics::TimeKey;
 use egolab_metrics::{Config, Evaluation};
 use egolab_perception::Counts;
 use egolab_scenario::{Detector, Preset, ScenarioFile, ShapeKind};
@@ -213,22 +214,6 @@ pub struct ConfigResult {
     pub counts: Counts,
     /// Every per-pair, per-time record, when asked for.
     pub records: Vec<PairRecord>,
-}
-
-/// A time as an exact, ordered key (times are compared exactly, metrics.md rule 14).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub struct TimeKey(u64);
-
-impl TimeKey {
-    /// The key of `t_s` (non-negative).
-    pub fn of(t_s: f64) -> TimeKey {
-        TimeKey((t_s + 0.0).to_bits())
-    }
-
-    /// Seconds.
-    pub fn seconds(self) -> f64 {
-        f64::from_bits(self.0)
-    }
 }
 
 /// A finished study.
