@@ -3,9 +3,11 @@
 
 mod support;
 
+mod check;
 mod cli_eval;
 mod cli_run;
 mod cli_study;
+mod golden;
 mod iou_oracle;
 mod metric_behaviour;
 mod metrics_oracle;

@@ -42,6 +42,20 @@ pub enum Command {
     /// results.json is the same for the same inputs on any machine and thread count).
     /// Shows a progress bar on a terminal. Use a release build: `cargo run --release -- study`.
     Study(StudyArgs),
+    /// Hold scenarios to their expectations on metric behaviour (`[[expect]]` tables).
+    ///
+    /// Runs every scenario (files, or the *.toml files of folders) that has expectations, on a
+    /// study of the detectors they name, prints a table (scenario, expectation, value, bound,
+    /// cases, status) and exits 0 only when every expectation holds; 1 when one fails or has
+    /// too few cases ("insufficient evidence", never a pass); 2 for a malformed expectation
+    /// (unknown metric, min > max, ...), located by file, line and field, before anything runs.
+    /// Metrics: sde_ap, sde_apd, cda, miou, msde, collision_tp, collision_fp, collision_fn (at
+    /// any evaluation time `at`); iou_ap, iou_apd; Table 1's tp_ and fpfn_ iou_mean,
+    /// iou_median, sde_mean, sde_median; sde_mean, sde_median, lat_mean, lat_median, lon_mean,
+    /// lon_median, lat_max_share (known pairs at t = 0); msde_bucket (Table 2, with a
+    /// `bucket`); sde_ap and iou_ap also by `bucket`. docs/scenario-format.md ("Expectations")
+    /// has the fields and what counts as a case.
+    Check(CheckArgs),
     /// Measure the perception models against the paper's Table 2 (mSDE by distance).
     ///
     /// Runs the scenario once per representation (pvrcnn-like box, CVC and StarPoly; the
@@ -110,6 +124,35 @@ pub struct RunArgs {
     /// Which episode --record records (from 0).
     #[arg(long, value_name = "N", default_value_t = 0, requires = "record")]
     pub record_episode: u64,
+}
+
+#[derive(Debug, Args)]
+pub struct CheckArgs {
+    /// Scenario files, or folders whose *.toml files to check.
+    #[arg(required = true, value_name = "PATH")]
+    pub paths: Vec<PathBuf>,
+    /// Also write JUnit XML (as Jenkins and other CI systems read it) to FILE.
+    #[arg(long, value_name = "FILE")]
+    pub junit: Option<PathBuf>,
+    /// Also write every value (egolab.check/1 JSON) to FILE, a baseline for later runs.
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+    /// Compare with an earlier run's --out file: every metric that moved by more than
+    /// --baseline-tolerance is listed, and fails the check.
+    #[arg(long, value_name = "FILE")]
+    pub baseline: Option<PathBuf>,
+    /// How far a metric may move from the baseline (absolute, >= 0).
+    #[arg(long, value_name = "X", default_value_t = 1e-9, value_parser = parse_tolerance)]
+    pub baseline_tolerance: f64,
+    /// Episodes per scenario instead of each file's `episodes`.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    pub episodes: Option<u64>,
+    /// Threads that run episodes (default: every core); results do not depend on it.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub jobs: Option<u32>,
+    /// No progress bar.
+    #[arg(long, short)]
+    pub quiet: bool,
 }
 
 #[derive(Debug, Args)]
@@ -248,4 +291,12 @@ fn parse_edges(text: &str) -> Result<Edges, String> {
         return Err("edges must be finite, non-negative and increasing".into());
     }
     Ok(Edges(edges))
+}
+
+/// A tolerance: a finite number, not negative.
+fn parse_tolerance(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
+        _ => Err(format!("expected a finite number >= 0, found {text:?}")),
+    }
 }

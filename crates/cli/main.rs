@@ -2,9 +2,12 @@
 //! library crates.
 
 mod args;
+mod check;
 mod eval;
 mod exit;
 mod output;
+mod paths;
+mod progress;
 mod run;
 mod study;
 mod summary;
@@ -32,6 +35,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
         Command::Eval(args) => eval::eval(&args),
         Command::Run(args) => run::run(&args),
         Command::Study(args) => study::study(&args),
+        Command::Check(args) => check::check(&args),
         Command::Calibrate { scenario, episodes, out } => {
             run::calibrate(&scenario, episodes, out.as_deref())
         }

@@ -5,9 +5,7 @@ use crate::exit;
 use anyhow::Context;
 use egolab_scenario::{ScenarioFile, ShapeKind};
 use egolab_study::correlation::{self, Configuration, StudyOptions, Tables};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use sha2::{Digest, Sha256};
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -29,17 +27,7 @@ pub fn study(args: &StudyArgs) -> anyhow::Result<u8> {
         None => Path::new("reports").join(files[0].0.name()),
     };
     let total: u64 = files.iter().map(|(f, _)| args.episodes.unwrap_or(f.episodes())).sum();
-    let bar = if args.quiet || !std::io::stderr().is_terminal() {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr())
-    };
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{bar:40} {pos}/{len} episodes  {per_sec}  {elapsed_precise} elapsed, {eta} left",
-        )
-        .expect("a valid template"),
-    );
+    let bar = crate::progress::episodes_bar(total, args.quiet);
     let tick = || bar.inc(1);
     let options = StudyOptions {
         episodes: args.episodes,
@@ -105,32 +93,7 @@ fn scenario_paths(given: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
         }
         return Ok(vec![default]);
     }
-    let mut out = Vec::new();
-    for path in given {
-        if path.is_dir() {
-            let mut found: Vec<PathBuf> = std::fs::read_dir(path)
-                .with_context(|| format!("reading {}", path.display()))?
-                .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == "toml"))
-                .collect();
-            if found.is_empty() {
-                return Err(exit::BadInput {
-                    message: format!(
-                        "{}: no scenario files (*.toml) in this folder",
-                        path.display()
-                    ),
-                    details: vec![],
-                    hint: None,
-                }
-                .into());
-            }
-            found.sort();
-            out.extend(found);
-        } else {
-            out.push(path.clone());
-        }
-    }
-    Ok(out)
+    crate::paths::scenario_files(given)
 }
 
 /// Every preset with every shape, preset by preset (the first is the primary).

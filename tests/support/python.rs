@@ -6,8 +6,14 @@ use std::process::Command;
 use std::sync::OnceLock;
 
 /// Exact versions: the oracles' answers must not drift under the tests.
-const REQUIREMENTS: &[&str] =
-    &["shapely==2.1.2", "numpy==2.3.5", "jsonschema==4.25.1", "mcap==1.6.0"];
+const REQUIREMENTS: &[&str] = &[
+    "shapely==2.1.2",
+    "numpy==2.3.5",
+    "jsonschema==4.25.1",
+    "mcap==1.6.0",
+    "xmlschema==4.3.2",
+    "elementpath==5.1.4",
+];
 
 /// The venv's python, installing it once per build folder (and once per process).
 pub fn python() -> PathBuf {

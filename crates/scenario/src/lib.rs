@@ -31,6 +31,7 @@ mod actor;
 mod de;
 pub mod draw;
 mod error;
+mod expect;
 mod perception;
 mod road;
 mod scenario;
@@ -44,6 +45,7 @@ pub use actor::{
 };
 pub use draw::Draw;
 pub use error::{Location, Problem, ScenarioError};
+pub use expect::{BUCKETS, Buckets, Expectation, METRICS, MetricSpec, Subject, metric};
 pub use perception::{
     BoxNoise, Detector, DetectorParams, FalsePositives, Miss, Perception, PerceptionModel, Score,
     ShapeKind, StarNoise,
@@ -60,6 +62,8 @@ use std::path::Path;
 #[derive(Clone, Debug)]
 pub struct ScenarioFile {
     source: Source,
+    /// Its `[[expect]]` tables.
+    expect: Vec<Expectation>,
     /// The scenario with every sweep at episode 0 of its own seed: its episodes and seed.
     nominal: Scenario,
     /// The detector preset the file names, read once (a preset's name is not swept).
@@ -95,14 +99,34 @@ impl ScenarioFile {
     pub fn from_source(source: Source) -> Result<ScenarioFile, ScenarioError> {
         let lower = resolve_without_preset(&source, Draw::Lower)?;
         let preset = match &lower.perception.model {
-            PerceptionModel::Detector(detector) => Some(read_preset(&source, &detector.preset)?),
+            PerceptionModel::Detector(detector) => {
+                Some(read_preset(&source, &detector.preset, "perception.model.detector.preset")?)
+            }
             PerceptionModel::GroundTruth => None,
         };
-        let probe = ScenarioFile { source, nominal: lower, preset };
+        let expect = read_expectations(&source)?;
+        let probe = ScenarioFile { source, expect, nominal: lower, preset };
         probe.resolve(Draw::Lower)?;
         probe.resolve(Draw::Upper)?;
         let nominal = probe.resolve(Draw::Episode { seed: probe.nominal.seed, episode: 0 })?;
+        located(&probe.source, validate::expectations(&nominal, &probe.expect))?;
+        probe.check_subjects()?;
         Ok(ScenarioFile { nominal, ..probe })
+    }
+
+    /// Every preset the expectations name must read and check (at both ends of its sweeps),
+    /// so that `egolab check` finds a bad one before it simulates anything.
+    fn check_subjects(&self) -> Result<(), ScenarioError> {
+        for (idx, e) in self.expect.iter().enumerate() {
+            for (role, subject) in [("detector", &e.detector), ("than", &e.than)] {
+                let Some(subject) = subject else { continue };
+                let field = format!("expect[{idx}].{role}.preset");
+                let preset = read_preset(&self.source, &subject.preset, &field)?;
+                preset.params(Draw::Lower)?;
+                preset.params(Draw::Upper)?;
+            }
+        }
+        Ok(())
     }
 
     /// The scenario of one episode.
@@ -117,7 +141,7 @@ impl ScenarioFile {
     /// The detector preset `name` (as `perception.model.detector.preset` would name it), read
     /// beside this file.
     pub fn read_preset(&self, name: &str) -> Result<Preset, ScenarioError> {
-        read_preset(&self.source, name)
+        read_preset(&self.source, name, "perception.model.detector.preset")
     }
 
     /// The file's text and name, to locate later problems.
@@ -133,6 +157,16 @@ impl ScenarioFile {
     /// How many episodes the file asks for.
     pub fn episodes(&self) -> u64 {
         self.nominal.episodes
+    }
+
+    /// The expectations `egolab check` holds the file to.
+    pub fn expectations(&self) -> &[Expectation] {
+        &self.expect
+    }
+
+    /// The perception model the file names.
+    pub fn perception_model(&self) -> &PerceptionModel {
+        &self.nominal.perception.model
     }
 
     /// The scenario's name: its `name`, else the file's stem.
@@ -181,6 +215,27 @@ fn deserialize<T: serde::de::DeserializeOwned>(
     })
 }
 
+/// The file's `[[expect]]` tables, read with the plain TOML reader (they hold no sweeps); a
+/// problem is located at its span.
+fn read_expectations(source: &Source) -> Result<Vec<Expectation>, ScenarioError> {
+    #[derive(serde::Deserialize)]
+    struct Expectations {
+        #[serde(default)]
+        expect: Vec<Expectation>,
+    }
+    toml::from_str::<Expectations>(source.text()).map(|e| e.expect).map_err(|err| {
+        let offset = err.span().map_or(0, |span| span.start);
+        let field = source
+            .element_at("expect", offset)
+            .map_or_else(|| "expect".to_owned(), |idx| format!("expect[{idx}]"));
+        ScenarioError::Invalid(vec![Problem {
+            location: Some(source.location(offset)),
+            field,
+            message: err.message().to_owned(),
+        }])
+    })
+}
+
 /// The preset file a detector names: `NAME` is `detectors/NAME.toml` beside the scenario file,
 /// a name ending in `.toml` a path relative to it.
 pub fn preset_path(scenario: &Path, preset: &str) -> std::path::PathBuf {
@@ -193,14 +248,13 @@ pub fn preset_path(scenario: &Path, preset: &str) -> std::path::PathBuf {
 }
 
 /// Read the preset file `preset` names (beside `scenario`); a file that cannot be read is a
-/// problem of the scenario's `perception.model.detector.preset`.
-fn read_preset(scenario: &Source, preset: &str) -> Result<Preset, ScenarioError> {
+/// problem of the scenario's `field`.
+fn read_preset(scenario: &Source, preset: &str, field: &str) -> Result<Preset, ScenarioError> {
     let path = preset_path(Path::new(scenario.name()), preset);
     let text = std::fs::read_to_string(&path).map_err(|err| {
-        ScenarioError::Invalid(vec![scenario.problem_at(
-            "perception.model.detector.preset",
-            format!("cannot read the preset {}: {err}", path.display()),
-        )])
+        ScenarioError::Invalid(vec![
+            scenario.problem_at(field, format!("cannot read the preset {}: {err}", path.display())),
+        ])
     })?;
     Ok(Preset { source: Source::new(path.display().to_string(), text) })
 }

@@ -39,6 +39,12 @@ pub struct Scenario {
     /// How ground truth is labelled.
     #[serde(default)]
     pub ground_truth: GroundTruth,
+    /// Expectations on metric behaviour that `egolab check` holds the scenario to. Skipped
+    /// here and read apart by [`crate::ScenarioFile`] with the plain TOML reader: they are
+    /// bounds, not parameters, so a sweep in them would be a mistake the plain reader rejects.
+    #[serde(default)]
+    #[schemars(with = "Vec<crate::Expectation>")]
+    pub expect: Vec<serde::de::IgnoredAny>,
     /// The detector preset's parameters, read from its file (`perception.model.detector`).
     #[serde(skip)]
     #[schemars(skip)]

@@ -59,6 +59,13 @@ impl Source {
             message: message.into(),
         }
     }
+    /// The index of the element of the top-level array `key` that byte `offset` falls in: the
+    /// last to start at or before it (an array of tables' element spans only its header).
+    pub(crate) fn element_at(&self, key: &str, offset: usize) -> Option<usize> {
+        let doc = self.document().ok()?;
+        let (_, value) = doc.get_ref().iter().find(|(k, _)| k.get_ref() == key)?;
+        value.get_ref().as_array()?.iter().rposition(|item| item.span().start <= offset)
+    }
 }
 
 /// The start of the span of the deepest node along `path` (`a.b[2].c`).

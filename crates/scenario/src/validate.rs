@@ -5,6 +5,7 @@
 //! field path the same way.
 
 use crate::actor::{Behaviour, Drive, Vehicle};
+use crate::expect::{Buckets, Expectation};
 use crate::perception::{DetectorParams, PerceptionModel};
 use crate::road::Segment;
 use crate::scenario::{Scenario, Timing};
@@ -38,6 +39,81 @@ pub(crate) fn validate(scenario: &Scenario) -> Vec<FieldProblem> {
         }
         vehicle(&mut check, &format!("{at}.vehicle"), &object.vehicle);
         behaviour(&mut check, &format!("{at}.behaviour"), &object.behaviour, &lanes, scenario);
+    }
+    check.problems
+}
+
+/// The expectations' own checks: a known metric, finite bounds that can hold, a time and a
+/// bucket the metric has, a detector to score.
+pub(crate) fn expectations(scenario: &Scenario, expect: &[Expectation]) -> Vec<FieldProblem> {
+    let mut check = Check::default();
+    for (idx, e) in expect.iter().enumerate() {
+        let at = format!("expect[{idx}]");
+        let Some(spec) = crate::metric(&e.metric) else {
+            check.fail(
+                format!("{at}.metric"),
+                format!("unknown metric {:?}: use one of {}", e.metric, crate::expect::MetricNames),
+            );
+            continue;
+        };
+        for (field, value) in [("min", e.min), ("max", e.max), ("tolerance", Some(e.tolerance))] {
+            if value.is_some_and(|v| !v.is_finite()) {
+                check.fail(format!("{at}.{field}"), "must be a finite number");
+            }
+        }
+        match (e.min, e.max) {
+            (None, None) => check
+                .fail(format!("{at}.metric"), "an expectation needs a bound: `min`, `max` or both"),
+            (Some(min), Some(max)) if min > max => {
+                check.fail(format!("{at}.min"), format!("min {min} exceeds max {max}"));
+            }
+            _ => {}
+        }
+        check.non_negative(&format!("{at}.tolerance"), e.tolerance);
+        if e.at != 0.0 {
+            let timing = &scenario.timing;
+            if !spec.by_time {
+                check.fail(format!("{at}.at"), format!("{} has a value at t = 0 only", e.metric));
+            } else if e.bucket.is_some() {
+                check.fail(format!("{at}.at"), "distance buckets are scored at t = 0 only");
+            } else if !(e.at > 0.0 && e.at <= timing.eval_horizon * (1.0 + 1e-9))
+                || whole_multiple(e.at, timing.eval_step).is_none()
+            {
+                check.fail(
+                    format!("{at}.at"),
+                    format!(
+                        "must be a multiple of timing.eval_step ({} s) within \
+                         timing.eval_horizon ({} s), found {}",
+                        timing.eval_step, timing.eval_horizon, e.at
+                    ),
+                );
+            }
+        }
+        match (spec.buckets, e.bucket) {
+            (Buckets::Required, None) => {
+                check.fail(format!("{at}.metric"), format!("{} needs a `bucket`", e.metric));
+            }
+            (Buckets::Unsupported, Some(_)) => {
+                check.fail(format!("{at}.bucket"), format!("{} has no distance buckets", e.metric));
+            }
+            (_, Some(bucket)) if !crate::BUCKETS.contains(&bucket) => check.fail(
+                format!("{at}.bucket"),
+                format!(
+                    "must be one of [0, 5], [5, 10], [10, 20], [20, 40] (the study's distance \
+                     buckets), found [{}, {}]",
+                    bucket[0], bucket[1]
+                ),
+            ),
+            _ => {}
+        }
+        if e.detector.is_none()
+            && !matches!(scenario.perception.model, PerceptionModel::Detector(_))
+        {
+            check.fail(
+                format!("{at}.detector"),
+                "name a `detector`: the scenario's perception model is the ground truth",
+            );
+        }
     }
     check.problems
 }

@@ -8,11 +8,8 @@
 
 use crate::correlation::{Configuration, StudyOptions, shape_name, study};
 use crate::run::RunError;
-use egolab_scenario::{ScenarioFile, ShapeKind};
+use egolab_scenario::{BUCKETS, ScenarioFile, ShapeKind};
 use std::fmt::Write;
-
-/// The distance buckets of Table 2, metres.
-pub const BUCKETS: [(f64, f64); 4] = [(0.0, 5.0), (5.0, 10.0), (10.0, 20.0), (20.0, 40.0)];
 
 /// Table 2 of the paper: (preset, shape, mSDE per bucket in metres).
 pub const PAPER: [(&str, ShapeKind, [f64; 4]); 6] = [
@@ -122,7 +119,7 @@ fn checks(rows: &[Row]) -> Vec<(String, bool)> {
 }
 
 fn bucket_name(bucket: usize) -> String {
-    let (lo, hi) = BUCKETS[bucket];
+    let [lo, hi] = BUCKETS[bucket];
     format!("[{lo}, {hi}) m")
 }
 

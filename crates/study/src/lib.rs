@@ -33,6 +33,7 @@
 #![warn(missing_docs)]
 
 pub mod calibration;
+pub mod check;
 pub mod correlation;
 pub mod frames;
 mod run;

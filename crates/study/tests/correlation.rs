@@ -74,7 +74,7 @@ fn each_configuration_scores_as_a_plain_run_with_that_detector() {
                 - frame.ego().poses[0].pose.position)
                 .length();
             if let Some(b) =
-                egolab_study::calibration::BUCKETS.iter().position(|(lo, hi)| *lo <= d && d < *hi)
+                egolab_scenario::BUCKETS.iter().position(|[lo, hi]| *lo <= d && d < *hi)
             {
                 sums[b].0 += pair.by_t[0].sde.value();
                 sums[b].1 += 1;

@@ -4,11 +4,11 @@ use super::{
     BETAS, ConfigResult, DELTAS, Histogram, PairRecord, Sweeps, TimeKey, evaluation,
     stats::CollisionSums,
 };
-use crate::calibration::BUCKETS;
 use crate::frames::episode_frames;
 use egolab_metrics::{
     CollisionCase, Config, Ego, Evaluation, Frame, GroundTruth, IouRegion, PairResult,
 };
+use egolab_scenario::BUCKETS;
 use egolab_scenario::Scenario;
 use egolab_sim::{Episode, Record};
 use std::collections::BTreeMap;
@@ -52,7 +52,7 @@ pub(super) fn perceive_and_score(
             out.histogram.add(sde);
             let distance = (frame.ground_truth()[pair.gt_idx].bbox.center() - ego).length();
             if let Some(bucket) =
-                BUCKETS.iter().position(|(lo, hi)| *lo <= distance && distance < *hi)
+                BUCKETS.iter().position(|[lo, hi]| *lo <= distance && distance < *hi)
             {
                 out.buckets[bucket].0 += sde.value();
                 out.buckets[bucket].1 += 1;

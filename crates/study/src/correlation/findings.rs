@@ -3,8 +3,8 @@
 
 use super::tables::Tables;
 use super::{PRESETS, Study, shape_name};
-use crate::calibration::BUCKETS;
 use egolab_metrics::stats::spearman;
+use egolab_scenario::BUCKETS;
 use egolab_scenario::ShapeKind;
 
 /// IoU of TP and FP/FN cases counts as "close" within this (mean IoU).
@@ -150,7 +150,7 @@ pub fn findings(study: &Study, tables: &Tables) -> Vec<String> {
         )
     };
     let mut orderings = Vec::new();
-    for (bucket, (lo, hi)) in BUCKETS.iter().enumerate() {
+    for (bucket, [lo, hi]) in BUCKETS.iter().enumerate() {
         let (b, c, s) = (
             msde(ShapeKind::Box, bucket),
             msde(ShapeKind::Cvc, bucket),

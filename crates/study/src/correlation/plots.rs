@@ -4,7 +4,7 @@
 
 use super::tables::Tables;
 use super::{BETAS, DELTAS, Histogram, PRESETS, Study, shape_name};
-use crate::calibration::BUCKETS;
+use egolab_scenario::BUCKETS;
 use egolab_scenario::ShapeKind;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -249,7 +249,7 @@ pub fn figures(study: &Study, tables: &Tables) -> Result<Vec<Figure>> {
     )?);
 
     // Fig. 6: AP by distance, box representation, per preset.
-    let mids: Vec<f64> = BUCKETS.iter().map(|(lo, hi)| (lo + hi) / 2.0).collect();
+    let mids: Vec<f64> = BUCKETS.iter().map(|[lo, hi]| (lo + hi) / 2.0).collect();
     let by_preset = |shape: ShapeKind| -> Vec<(usize, &str)> {
         PRESETS
             .iter()
