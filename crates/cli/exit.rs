@@ -34,7 +34,10 @@ pub fn code(err: &anyhow::Error) -> u8 {
             || cause.downcast_ref::<egolab_scenario::ScenarioError>().is_some()
             || matches!(
                 cause.downcast_ref::<egolab_study::RunError>(),
-                Some(egolab_study::RunError::NoSuchEpisode { .. })
+                Some(
+                    egolab_study::RunError::NoSuchEpisode { .. }
+                        | egolab_study::RunError::ClosedLoopStudy { .. }
+                )
             )
         {
             return BAD_INPUT;

@@ -51,6 +51,11 @@ pub fn run(args: &RunArgs) -> anyhow::Result<u8> {
         }
         output::emit(Some(path), |w| w.write_all(bytes))?;
     }
+    if !out.outcomes.is_empty() {
+        let mut text = serde_json::to_string_pretty(&outcomes_json(&out))?;
+        text.push('\n');
+        output::emit(Some(&args.out.join("outcomes.json")), |w| w.write_all(text.as_bytes()))?;
+    }
     let text = render(&args.scenario, Path::new("frames.json"), &out);
     output::emit(Some(&args.out.join("summary.md")), |w| w.write_all(text.as_bytes()))?;
     eprintln!(
@@ -113,10 +118,64 @@ fn render(scenario: &Path, frames_path: &Path, out: &RunOutput) -> String {
         }
         s.push('\n');
     }
+    if !out.outcomes.is_empty() {
+        let _ = writeln!(s, "## Closed-loop outcomes\n");
+        let _ = writeln!(
+            s,
+            "The ego's planner drove on what it perceived. Per episode: its collisions, its \
+             hard-braking events (and how many had no true obstacle ahead), the least time to \
+             collision and distance to any true outline, the metres it made along its route \
+             and its largest jerk (also in `outcomes.json`).\n"
+        );
+        let _ = writeln!(
+            s,
+            "| episode | collisions | hard braking | phantom | min TTC (s) | min distance (m) | progress (m) | max jerk (m/s^3) |\n|---:|---:|---:|---:|---:|---:|---:|---:|"
+        );
+        let opt = |v: Option<f64>| v.map_or_else(|| "-".to_owned(), |v| format!("{v:.2}"));
+        for (episode, o) in out.outcomes.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                "| {episode} | {} | {} | {} | {} | {} | {:.1} | {:.1} |",
+                o.collisions.len(),
+                o.hard_braking.len(),
+                o.phantom_braking(),
+                opt(o.min_ttc),
+                opt(o.min_distance),
+                o.progress,
+                o.max_jerk
+            );
+        }
+        s.push('\n');
+    }
     let _ = writeln!(s, "## Metrics\n\n```text");
     s.push_str(&summary::render(frames_path, &out.report, out.pairs.len()));
     let _ = writeln!(s, "```");
     s
+}
+
+/// Each closed-loop episode's outcomes (`egolab.outcomes/1`), ids for the other parties.
+fn outcomes_json(out: &RunOutput) -> serde_json::Value {
+    use serde_json::json;
+    json!({
+        "format": "egolab.outcomes/1",
+        "scenario": out.name,
+        "seed": out.seed,
+        "episodes": out.outcomes.iter().enumerate().map(|(episode, o)| json!({
+            "episode": episode,
+            "collisions": o.collisions.iter().map(|c| json!({
+                "t": c.t,
+                "with": out.actor_ids[c.other],
+                "relative_speed": c.relative_speed,
+            })).collect::<Vec<_>>(),
+            "hard_braking": o.hard_braking.iter().map(|h| json!({
+                "t": h.t, "peak_decel": h.peak, "phantom": h.phantom,
+            })).collect::<Vec<_>>(),
+            "min_ttc": o.min_ttc,
+            "min_distance": o.min_distance,
+            "progress": o.progress,
+            "max_jerk": o.max_jerk,
+        })).collect::<Vec<_>>(),
+    })
 }
 
 /// Checks each file: scenarios (`.toml`) by the scenario reader, the rest as frames files.

@@ -9,8 +9,11 @@ use serde::Deserialize;
 pub struct Ego {
     /// Its body.
     pub vehicle: Vehicle,
-    /// Its route and speed plan.
+    /// Its route and speed plan (in closed loop: its route, start and top speed).
     pub drive: Drive,
+    /// Its planner, in closed loop.
+    #[serde(default)]
+    pub planner: crate::closed_loop::Planner,
 }
 
 /// Another road user.
@@ -23,6 +26,9 @@ pub struct Object {
     pub vehicle: Vehicle,
     /// How it moves.
     pub behaviour: Behaviour,
+    /// In closed loop, it follows the ego by the intelligent driver model (a lane-based
+    /// behaviour on the ego's route, behind the ego).
+    pub follows_ego: Option<crate::closed_loop::FollowsEgo>,
 }
 
 /// A body: a type from the outline library, sized from the type's real-world distribution

@@ -28,6 +28,7 @@
 #![warn(missing_docs)]
 
 mod actor;
+mod closed_loop;
 mod de;
 pub mod draw;
 mod error;
@@ -43,6 +44,7 @@ pub use actor::{
     Behaviour, Drive, Ego, LaneChange, Limits, Object, Parked, SpeedChange, Stop, StopAndGo,
     Trajectory, Vehicle, VehicleKind,
 };
+pub use closed_loop::{FollowsEgo, Idm, Mode, Planner};
 pub use draw::Draw;
 pub use error::{Location, Problem, ScenarioError};
 pub use expect::{BUCKETS, Buckets, Expectation, METRICS, MetricSpec, Subject, metric};
@@ -162,6 +164,16 @@ impl ScenarioFile {
     /// The expectations `egolab check` holds the file to.
     pub fn expectations(&self) -> &[Expectation] {
         &self.expect
+    }
+
+    /// Whether the file asks for closed loop.
+    pub fn mode(&self) -> Mode {
+        self.nominal.mode
+    }
+
+    /// Whether the file is marked safe for a perfect driver in closed loop.
+    pub fn closed_loop_safe(&self) -> bool {
+        self.nominal.closed_loop_safe
     }
 
     /// The perception model the file names.

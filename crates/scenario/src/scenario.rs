@@ -20,6 +20,14 @@ pub struct Scenario {
     /// How many episodes a run has (default 1).
     #[serde(default = "default_episodes")]
     pub episodes: u64,
+    /// Open loop (the ego follows its drive) or closed loop (its planner drives on what it
+    /// perceives); default open loop.
+    #[serde(default)]
+    pub mode: crate::closed_loop::Mode,
+    /// With perfect perception, the ego's planner neither collides nor brakes for nothing here
+    /// (scripted traffic that would hit even a perfect driver is not marked); default false.
+    #[serde(default)]
+    pub closed_loop_safe: bool,
     /// Steps, perception frames and evaluation times.
     #[serde(default)]
     pub timing: Timing,

@@ -31,6 +31,7 @@ pub(crate) fn validate(scenario: &Scenario) -> Vec<FieldProblem> {
     check.positive("ground_truth.points_cell", scenario.ground_truth.points_cell);
     vehicle(&mut check, "ego.vehicle", &scenario.ego.vehicle);
     drive(&mut check, "ego.drive", &scenario.ego.drive, &lanes);
+    planner(&mut check, "ego.planner", &scenario.ego.planner);
     let mut ids = BTreeSet::new();
     for (idx, object) in scenario.objects.iter().enumerate() {
         let at = format!("objects[{idx}]");
@@ -39,8 +40,40 @@ pub(crate) fn validate(scenario: &Scenario) -> Vec<FieldProblem> {
         }
         vehicle(&mut check, &format!("{at}.vehicle"), &object.vehicle);
         behaviour(&mut check, &format!("{at}.behaviour"), &object.behaviour, &lanes, scenario);
+        if let Some(follows) = &object.follows_ego {
+            let at = format!("{at}.follows_ego");
+            idm(&mut check, &format!("{at}.idm"), &follows.idm);
+            check.positive(&format!("{at}.reaction"), follows.reaction);
+            check.positive(&format!("{at}.max_decel"), follows.max_decel);
+            match object.behaviour.drive() {
+                Some(drive) if drive.route.first() == scenario.ego.drive.route.first() => {}
+                _ => check.fail(
+                    at,
+                    "a follower of the ego drives a lane-based behaviour on the ego's route \
+                     (the same first lane)",
+                ),
+            }
+        }
     }
     check.problems
+}
+
+fn idm(check: &mut Check, at: &str, idm: &crate::Idm) {
+    check.positive(&format!("{at}.time_gap"), idm.time_gap);
+    check.non_negative(&format!("{at}.min_gap"), idm.min_gap);
+    check.positive(&format!("{at}.max_accel"), idm.max_accel);
+    check.positive(&format!("{at}.comfort_decel"), idm.comfort_decel);
+}
+
+fn planner(check: &mut Check, at: &str, planner: &crate::Planner) {
+    idm(check, &format!("{at}.idm"), &planner.idm);
+    check.non_negative(&format!("{at}.latency"), planner.latency);
+    check.non_negative(&format!("{at}.path_margin"), planner.path_margin);
+    check.positive(&format!("{at}.lookahead"), planner.lookahead);
+    check.positive(&format!("{at}.emergency_ttc"), planner.emergency_ttc);
+    check.positive(&format!("{at}.emergency_decel"), planner.emergency_decel);
+    check.positive(&format!("{at}.emergency_jerk"), planner.emergency_jerk);
+    check.positive(&format!("{at}.hard_braking"), planner.hard_braking);
 }
 
 /// The expectations' own checks: a known metric, finite bounds that can hold, a time and a

@@ -1,6 +1,7 @@
 //! One episode: the scenario's road users built and planned, then the world stepped from
 //! t = 0 with a fixed step, every pose and contact recorded.
 
+use crate::closed_loop::{self as cl, EgoPlanner, Intent, Perceive};
 use crate::error::Invalid;
 use crate::lidar::{LidarModel, Scan, Vertical};
 use crate::motion::{self, Follow, Motion};
@@ -8,7 +9,7 @@ use crate::outline::Outline;
 use crate::road::RoadMap;
 use crate::world::{Contact, World};
 use egolab_geom::{Pose2, Vec2};
-use egolab_scenario::{Behaviour, Scenario, Vehicle, draw, whole_multiple};
+use egolab_scenario::{Behaviour, Limits, Mode, Planner, Scenario, Vehicle, draw, whole_multiple};
 
 /// A road user: its body and its planned motion.
 #[derive(Clone, Debug)]
@@ -36,6 +37,34 @@ pub struct Episode {
     pub lidar: Option<LidarModel>,
     /// The seed and episode index the sensor's noise is drawn from.
     pub noise_stream: (u64, u64),
+    /// In closed loop, how the ego and the ego's followers drive.
+    pub closed_loop: Option<ClosedLoop>,
+}
+
+/// What a closed-loop episode needs beyond the planned motions.
+#[derive(Clone, Debug)]
+pub struct ClosedLoop {
+    /// The ego's planner.
+    pub planner: Planner,
+    /// Steps between perception frames.
+    pub perception_every: u64,
+    /// The last step with a perception frame.
+    pub until_step: u64,
+    /// The ego's top speed and limits.
+    pub ego: (f64, Limits),
+    /// Followers of the ego.
+    pub followers: Vec<cl::Follower>,
+}
+
+/// A closed-loop run: the record, the planner's decisions, and the motions as they came out.
+#[derive(Clone, Debug)]
+pub struct ClosedLoopRun {
+    /// As [`Episode::run`]'s.
+    pub record: Record,
+    /// One per perception frame.
+    pub intents: Vec<Intent>,
+    /// The ego's speed plan as the planner built it.
+    pub ego: Follow,
 }
 
 /// Everything that happened in an episode.
@@ -84,7 +113,17 @@ impl Episode {
         let mut actors = Vec::new();
 
         let ego_outline = outline(&scenario.ego.vehicle, "ego.vehicle");
-        match Follow::new(&road, &scenario.ego.drive, &ego_outline, horizon, "ego.drive") {
+        let closed = scenario.mode == Mode::ClosedLoop;
+        // In closed loop the planner sets the speed: the drive gives the route, start and top
+        // speed, and its scripted changes are not followed.
+        let mut ego_drive = scenario.ego.drive.clone();
+        if closed {
+            ego_drive.speed_changes.clear();
+            ego_drive.stops.clear();
+            ego_drive.stop_and_go = None;
+            ego_drive.lane_changes.clear();
+        }
+        match Follow::new(&road, &ego_drive, &ego_outline, horizon, "ego.drive") {
             Ok(follow) => {
                 let reached = follow.centre_s(horizon);
                 if reached > follow.route_length() {
@@ -147,6 +186,39 @@ impl Episode {
                 .map(|height| Vertical { height, lowest_tan: lidar.lowest_beam.tan() }),
             fade_range: lidar.fade_range,
         };
+        let closed_loop = closed.then(|| {
+            let top = |d: &egolab_scenario::Drive| {
+                d.speed_limit.unwrap_or_else(|| {
+                    d.speed_changes.iter().map(|c| c.speed).fold(d.speed, f64::max)
+                })
+            };
+            let frame_steps = whole_multiple(1.0 / timing.perception_rate, timing.dt)
+                .expect("checked by the reader")
+                .max(1);
+            ClosedLoop {
+                planner: scenario.ego.planner,
+                perception_every: frame_steps,
+                until_step: (timing.duration / timing.dt + 1e-9).floor() as u64,
+                ego: (top(&scenario.ego.drive), scenario.ego.drive.limits),
+                followers: scenario
+                    .objects
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(idx, object)| {
+                        let follows = object.follows_ego?;
+                        let drive = object.behaviour.drive()?;
+                        let front = actors.get(idx + 1)?.outline.tight_size().0 / 2.0;
+                        Some(cl::Follower {
+                            user: idx + 1,
+                            follows,
+                            top: top(drive),
+                            limits: drive.limits,
+                            front,
+                        })
+                    })
+                    .collect(),
+            }
+        });
         if problems.is_empty() {
             Ok(Episode {
                 actors,
@@ -155,13 +227,82 @@ impl Episode {
                 road,
                 lidar: Some(lidar),
                 noise_stream: (seed, episode),
+                closed_loop,
             })
         } else {
             Err(problems)
         }
     }
 
-    /// Step the world from t = 0 to the end, recording poses and contacts.
+    /// Step the world from t = 0 to the end in closed loop: at each perception frame the ego's
+    /// planner sees what `perceive` reports and commands its speed; the ego's followers
+    /// replan on it. `None` for an open-loop episode.
+    pub fn run_closed_loop(&self, perceive: &mut dyn Perceive) -> Option<ClosedLoopRun> {
+        let config = self.closed_loop.as_ref()?;
+        let mut actors = self.actors.clone();
+        let outlines: Vec<&Outline> = self.actors.iter().map(|a| &a.outline).collect();
+        let (ego_length, ego_width) = self.actors[0].outline.tight_size();
+        let period = config.perception_every as f64 * self.dt;
+        let mut planner = EgoPlanner::new(
+            &config.planner,
+            config.ego.1,
+            config.ego.0,
+            ego_width,
+            ego_length / 2.0,
+            period,
+        );
+        let mut world = World::new(&outlines);
+        let mut record =
+            Record { dt: self.dt, poses: Vec::new(), contacts: Vec::new(), scans: Vec::new() };
+        let mut rng = draw::stream(self.noise_stream.0, self.noise_stream.1, "lidar");
+        let mut intents = Vec::new();
+        for step in 0..=self.steps {
+            let t = step as f64 * self.dt;
+            let now: Vec<Option<Pose2>> = actors.iter().map(|a| a.motion.pose_at(t)).collect();
+            let contacts = world.step(&now);
+            record.contacts.extend(contacts.into_iter().map(|contact| (step, contact)));
+            if let Some(lidar) = &self.lidar
+                && step % lidar.every_steps == 0
+                && step <= lidar.until_step
+            {
+                record.scans.push(lidar.scan(&world, step, &now, &outlines, &mut rng));
+            }
+            record.poses.push(now);
+            for follower in &config.followers {
+                let reaction_steps = (follower.follows.reaction / self.dt).round().max(1.0) as u64;
+                if step % reaction_steps != 0 {
+                    continue;
+                }
+                let then = step.saturating_sub(reaction_steps) as f64 * self.dt;
+                let Motion::Follow(ego) = &actors[0].motion else {
+                    unreachable!("the ego follows")
+                };
+                let state = ego.state(then);
+                let seen = cl::EgoSeen {
+                    centre_s: state.s + ego.axle_to_centre(),
+                    v: state.v,
+                    rear: ego_length / 2.0,
+                };
+                if let Motion::Follow(motion) = &mut actors[follower.user].motion {
+                    follower.replan(motion, t, seen);
+                }
+            }
+            if step % config.perception_every == 0 && step <= config.until_step {
+                let perceived = perceive.perceive(step, &record);
+                let Motion::Follow(ego) = &mut actors[0].motion else {
+                    unreachable!("the ego follows")
+                };
+                intents.push(planner.decide(t, ego, &perceived));
+            }
+        }
+        let Motion::Follow(ego) = actors.swap_remove(0).motion else {
+            unreachable!("the ego follows")
+        };
+        Some(ClosedLoopRun { record, intents, ego })
+    }
+
+    /// Step the world from t = 0 to the end, recording poses and contacts (open loop: every
+    /// motion as planned).
     pub fn run(&self) -> Record {
         let outlines: Vec<&Outline> = self.actors.iter().map(|a| &a.outline).collect();
         let mut world = World::new(&outlines);

@@ -33,6 +33,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod closed_loop;
 mod episode;
 mod error;
 pub mod lidar;
@@ -41,5 +42,5 @@ pub mod outline;
 pub mod road;
 pub mod world;
 
-pub use episode::{Actor, Episode, Record};
+pub use episode::{Actor, ClosedLoop, ClosedLoopRun, Episode, Record};
 pub use error::Invalid;

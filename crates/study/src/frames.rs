@@ -67,7 +67,7 @@ pub fn episode_frames(
 ) -> (Vec<Frame>, Counts) {
     let mut counts = Counts::default();
     let cadence = Cadence::new(scenario);
-    let (ego, objects) = episode.actors.split_first().expect("the ego is always first");
+    let ego = &episode.actors[0];
     let (ego_length, ego_width) = ego.outline.tight_size();
     let labeller = Labeller::new(&scenario.ground_truth, episode.noise_stream);
     let aggregated = (scenario.ground_truth.boundary == BoundarySource::Points).then(|| {
@@ -90,60 +90,20 @@ pub fn episode_frames(
                     .collect()
             };
             let ego_poses = future(0);
-            let ego_at = ego_poses[0].pose.position;
-            let latest = record.latest_scan(step);
-            let (scan, points) = returns(latest, episode.actors.len());
-            let labels = &scenario.ground_truth;
-            let mut ground_truth = Vec::new();
-            let mut users = Vec::new();
-            for (idx, object) in objects.iter().enumerate() {
-                let user = idx + 1;
-                let Some(pose) = labeller.pose(record, user, step) else { continue };
-                let seen = if labels.min_points == 0 {
-                    (pose.position - ego_at).length() <= scenario.lidar.range
-                } else {
-                    points[user].len() as u64 >= labels.min_points
-                };
-                if !seen {
-                    continue;
-                }
-                let boundary = match &aggregated {
-                    None => object.outline.polygon.vertices(),
-                    Some(points) => &points[user][..],
-                };
-                let margin =
-                    labels.box_margin + labels.margin_per_m * (pose.position - ego_at).length();
-                ground_truth.push(labelled(
-                    object,
-                    pose,
-                    margin,
-                    labels.boundary,
-                    boundary,
-                    future(user),
-                ));
-                users.push(user);
-            }
-            let view = FrameView {
-                sensor: latest.map_or(ego_at, |scan| scan.origin),
-                range: scenario.lidar.range,
-                objects: users
-                    .iter()
-                    .zip(&ground_truth)
-                    .map(|(&user, gt)| ObjectView {
-                        pose: record.poses[step][user].expect("present"),
-                        gt_box: gt.bbox,
-                        outline: episode.actors[user].outline.polygon.vertices(),
-                        points: &points[user],
-                        class: gt.class.as_deref(),
-                    })
-                    .collect(),
-                scan: &scan,
+            let boundary = |user: usize| match &aggregated {
+                None => episode.actors[user].outline.polygon.vertices(),
+                Some(points) => &points[user][..],
             };
-            let (seed, episode_key) = episode.noise_stream;
-            let mut rng = draw::stream(seed, episode_key, &format!("perception/{frame_idx}"));
-            let model = &scenario.perception.model;
-            let detections =
-                perceive(&view, model, scenario.detector_params.as_ref(), &mut rng, &mut counts);
+            let seen = perceive_frame(
+                scenario,
+                episode,
+                record,
+                &labeller,
+                (step, frame_idx),
+                Labels { future: &future, boundary: &boundary },
+                &mut counts,
+            );
+            let (ground_truth, detections) = (seen.ground_truth, seen.detections);
             let id = format!("{name}/ep{episode_idx}/t{:.2}", step as f64 * record.dt);
             Frame::new(
                 id,
@@ -155,6 +115,91 @@ pub fn episode_frames(
         })
         .collect();
     (frames, counts)
+}
+
+/// What one perception frame holds: the objects seen, as ground truth, the users they are,
+/// and what the perception model reports (its `object` indexes `ground_truth`).
+pub struct Seen {
+    /// The road users seen, in order.
+    pub users: Vec<usize>,
+    /// Their labelled ground truth.
+    pub ground_truth: Vec<GroundTruth>,
+    /// The detections.
+    pub detections: Vec<egolab_metrics::Detection>,
+}
+
+/// How a frame's ground truth is completed: each user's poses at the evaluation times, and
+/// its true shape in its own frame.
+pub struct Labels<'a, 'b> {
+    /// Poses at the evaluation times (none in closed loop, where the future has not happened).
+    pub future: &'a dyn Fn(usize) -> Vec<TimedPose>,
+    /// The outline's vertices or the aggregated points.
+    pub boundary: &'a dyn Fn(usize) -> &'b [Vec2],
+}
+
+/// Perception frame `frame_idx` at `step`: ground truth as a labelled data set has it (with
+/// `labels_of`'s poses and shapes) and the model's detections, drawn from
+/// the frame's own stream (`perception/{frame_idx}`). Open loop calls it on the finished
+/// record, closed loop on the record so far: the same frame gives the same detections.
+pub fn perceive_frame(
+    scenario: &Scenario,
+    episode: &Episode,
+    record: &Record,
+    labeller: &Labeller,
+    (step, frame_idx): (usize, usize),
+    labels_of: Labels<'_, '_>,
+    counts: &mut Counts,
+) -> Seen {
+    let objects = &episode.actors[1..];
+    let ego_at = record.poses[step][0].expect("the ego is in the world").position;
+    let latest = record.latest_scan(step);
+    let (scan, points) = returns(latest, episode.actors.len());
+    let labels = &scenario.ground_truth;
+    let mut ground_truth = Vec::new();
+    let mut users = Vec::new();
+    for (idx, object) in objects.iter().enumerate() {
+        let user = idx + 1;
+        let Some(pose) = labeller.pose(record, user, step) else { continue };
+        let seen = if labels.min_points == 0 {
+            (pose.position - ego_at).length() <= scenario.lidar.range
+        } else {
+            points[user].len() as u64 >= labels.min_points
+        };
+        if !seen {
+            continue;
+        }
+        let margin = labels.box_margin + labels.margin_per_m * (pose.position - ego_at).length();
+        ground_truth.push(labelled(
+            object,
+            pose,
+            margin,
+            labels.boundary,
+            (labels_of.boundary)(user),
+            (labels_of.future)(user),
+        ));
+        users.push(user);
+    }
+    let view = FrameView {
+        sensor: latest.map_or(ego_at, |scan| scan.origin),
+        range: scenario.lidar.range,
+        objects: users
+            .iter()
+            .zip(&ground_truth)
+            .map(|(&user, gt)| ObjectView {
+                pose: record.poses[step][user].expect("present"),
+                gt_box: gt.bbox,
+                outline: episode.actors[user].outline.polygon.vertices(),
+                points: &points[user],
+                class: gt.class.as_deref(),
+            })
+            .collect(),
+        scan: &scan,
+    };
+    let (seed, episode_key) = episode.noise_stream;
+    let mut rng = draw::stream(seed, episode_key, &format!("perception/{frame_idx}"));
+    let model = &scenario.perception.model;
+    let detections = perceive(&view, model, scenario.detector_params.as_ref(), &mut rng, counts);
+    Seen { users, ground_truth, detections }
 }
 
 /// The returns of `scan`: all of them (clutter included), and each user's.

@@ -34,6 +34,7 @@
 
 pub mod calibration;
 pub mod check;
+pub mod closed_loop;
 pub mod correlation;
 pub mod frames;
 mod run;

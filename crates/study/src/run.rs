@@ -9,6 +9,7 @@ use egolab_scenario::{
     Detector, Draw, PerceptionModel, Preset, Problem, Scenario, ScenarioError, ScenarioFile,
 };
 use egolab_sim::Episode;
+use egolab_sim::closed_loop::Outcomes;
 use rayon::prelude::*;
 
 /// Why a run failed.
@@ -21,6 +22,16 @@ pub enum RunError {
     /// The recording could not be written.
     #[error("recording the episode")]
     Record(#[source] RecordError),
+    /// A study was asked of a closed-loop scenario: a study perceives each simulated episode
+    /// with every configuration, which only open loop allows.
+    #[error(
+        "{scenario}: the study runs scenarios open loop (one simulation perceived by every \
+         configuration); this one is `mode = \"closed-loop\"`: run it with `egolab run`"
+    )]
+    ClosedLoopStudy {
+        /// The scenario file.
+        scenario: String,
+    },
     /// `--record-episode` names an episode the run does not have.
     #[error("cannot record episode {wanted}: the run has {episodes} (numbered from 0)")]
     NoSuchEpisode {
@@ -78,6 +89,10 @@ pub struct RunOutput {
     pub recording: Option<Vec<u8>>,
     /// What perception counted over all episodes (CVC fallbacks).
     pub perception: Counts,
+    /// In closed loop, each episode's outcomes, in episode order (empty in open loop).
+    pub outcomes: Vec<Outcomes>,
+    /// The road users' ids, ego first (what an outcome's user index names).
+    pub actor_ids: Vec<String>,
 }
 
 /// Check `file` as far as can be without stepping a world: every episode resolved and planned
@@ -144,7 +159,13 @@ pub fn run(file: &ScenarioFile, options: RunOptions<'_>) -> Result<RunOutput, Ru
                 }
                 None => scenario,
             };
-            let record = episode.run();
+            let (record, outcome) = match crate::closed_loop::run_closed_loop(&scenario, &episode) {
+                Some(run) => {
+                    let found = crate::closed_loop::episode_outcomes(&scenario, &episode, &run);
+                    (run.record, Some(found))
+                }
+                None => (episode.run(), None),
+            };
             let (frames, counts) = episode_frames(&scenario, &name, episode_idx, &episode, &record);
             let config = Config::default();
             let recording = (options.record == Some(episode_idx))
@@ -171,7 +192,7 @@ pub fn run(file: &ScenarioFile, options: RunOptions<'_>) -> Result<RunOutput, Ru
                     ),
                 })
                 .collect();
-            Ok((frames, collisions, recording, counts))
+            Ok((frames, collisions, recording, counts, outcome))
         })
         .collect::<Result<_, _>>()?;
     let config = Config::default();
@@ -180,8 +201,14 @@ pub fn run(file: &ScenarioFile, options: RunOptions<'_>) -> Result<RunOutput, Ru
     let (mut frames, mut collisions, mut pairs) = (Vec::new(), Vec::new(), Vec::new());
     let mut recording = None;
     let mut perception = Counts::default();
-    for (episode_frames, episode_collisions, episode_recording, counts) in simulated {
+    let mut all_outcomes = Vec::new();
+    let actor_ids = match plan(file, seed, 0) {
+        Ok((_, episode)) => episode.actors.iter().map(|a| a.id.clone()).collect(),
+        Err(_) => Vec::new(),
+    };
+    for (episode_frames, episode_collisions, episode_recording, counts, outcome) in simulated {
         perception += counts;
+        all_outcomes.extend(outcome);
         recording = recording.or(episode_recording);
         for frame in &episode_frames {
             for result in evaluation.add_frame(frame) {
@@ -206,5 +233,7 @@ pub fn run(file: &ScenarioFile, options: RunOptions<'_>) -> Result<RunOutput, Ru
         config,
         recording,
         perception,
+        outcomes: all_outcomes,
+        actor_ids,
     })
 }

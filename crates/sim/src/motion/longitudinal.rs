@@ -122,6 +122,26 @@ impl SpeedPlan {
         Ok(plan)
     }
 
+    /// Closed loop: from `at` on (no earlier than the last piece's start), reach `speed` by
+    /// velocity control within `limits`, no faster than `top`. Limits the state already
+    /// exceeds (braking harder than `limits` allow) are widened to it, so the command exists.
+    pub fn command(
+        &mut self,
+        at: f64,
+        speed: f64,
+        top: f64,
+        limits: &Limits,
+    ) -> Result<(), Invalid> {
+        let state = self.at(at);
+        let mut limits = *limits;
+        limits.deceleration = limits.deceleration.max(-state.a);
+        limits.acceleration = limits.acceleration.max(state.a);
+        let piece = velocity(state, speed.clamp(0.0, top), top, &limits, "ego.planner")?;
+        let start = self.pieces.last().map_or(at, |(start, _)| start.max(at));
+        self.pieces.push((start, piece));
+        Ok(())
+    }
+
     /// The state at time `t` (seconds from the start).
     pub fn at(&self, t: f64) -> State {
         let idx = self.pieces.partition_point(|(start, _)| *start <= t).saturating_sub(1);

@@ -116,6 +116,34 @@ impl Follow {
         self.route.path().length()
     }
 
+    /// The route driven.
+    pub fn route(&self) -> &Route {
+        &self.route
+    }
+
+    /// The reference point's state along the route at `t` (its `s` is the rear axle's; add
+    /// [`Follow::axle_to_centre`] for the centre's).
+    pub fn state(&self, t: f64) -> longitudinal::State {
+        self.speed.at(t)
+    }
+
+    /// From the rear axle forward to the body's centre, metres.
+    pub fn axle_to_centre(&self) -> f64 {
+        self.axle_to_centre
+    }
+
+    /// Closed loop: the speed plan from `at` on is a command to reach `speed` (see
+    /// [`SpeedPlan::command`]).
+    pub fn command(
+        &mut self,
+        at: f64,
+        speed: f64,
+        top: f64,
+        limits: &egolab_scenario::Limits,
+    ) -> Result<(), Invalid> {
+        self.speed.command(at, speed, top, limits)
+    }
+
     fn pose_at(&self, t: f64) -> Option<Pose2> {
         let state = self.speed.at(t);
         if state.s + self.axle_to_centre > self.route.path().length() {

@@ -243,6 +243,11 @@ pub fn study(
 ) -> Result<Study, RunError> {
     let configurations = options.configurations;
     assert!(!configurations.is_empty(), "a study needs a configuration");
+    if let Some((file, _)) =
+        files.iter().find(|(f, _)| f.mode() == egolab_scenario::Mode::ClosedLoop)
+    {
+        return Err(RunError::ClosedLoopStudy { scenario: file.source().name().to_owned() });
+    }
     let mut results: Vec<ConfigResult> = configurations
         .iter()
         .enumerate()

@@ -1,0 +1,109 @@
+//! Closed-loop episodes: the scenario's perception model shown to the ego's planner, frame by
+//! frame, as the world steps.
+//!
+//! # Choices
+//! - With the ground-truth perception model the planner sees every road user's true outline
+//!   (perfect perception, the reference), not the annotated boxes the frames carry: a box is
+//!   already a perception error where the outline is not one.
+//! - With a detector, it sees each detection's shape (a CVC or StarPoly where the detector
+//!   reports one, else the box), from the same frame and the same noise stream as the frames
+//!   scored afterwards, so closed-loop metrics and outcomes describe the same detections.
+
+use crate::frames::{Labeller, Labels, perceive_frame};
+use crate::run::RunError;
+use egolab_geom::Vec2;
+use egolab_metrics::DetectionShape;
+use egolab_perception::Counts;
+use egolab_scenario::{Draw, Mode, PerceptionModel, Scenario, ScenarioError, ScenarioFile};
+use egolab_sim::closed_loop::{Outcomes, Perceive, Perceived, TrueOutlines, outcomes};
+use egolab_sim::{ClosedLoopRun, Episode, Record};
+use rayon::prelude::*;
+
+/// The scenario's detector, run on the record so far at each perception frame.
+struct ModelPerception<'a> {
+    scenario: &'a Scenario,
+    episode: &'a Episode,
+    labeller: Labeller,
+    frame_steps: u64,
+    counts: Counts,
+}
+
+impl Perceive for ModelPerception<'_> {
+    fn perceive(&mut self, step: u64, record: &Record) -> Vec<Perceived> {
+        let frame_idx = (step / self.frame_steps) as usize;
+        let outline = |user: usize| self.episode.actors[user].outline.polygon.vertices();
+        let seen = perceive_frame(
+            self.scenario,
+            self.episode,
+            record,
+            &self.labeller,
+            (step as usize, frame_idx),
+            Labels { future: &|_| Vec::new(), boundary: &outline },
+            &mut self.counts,
+        );
+        seen.detections
+            .iter()
+            .map(|d| Perceived {
+                user: d.object.map(|idx| seen.users[idx]),
+                shape: match &d.shape {
+                    DetectionShape::Box(b) => b.corners().to_vec(),
+                    DetectionShape::Boundary(b) | DetectionShape::Both(_, b) => b.points().to_vec(),
+                },
+            })
+            .collect()
+    }
+}
+
+/// Step `episode` of `scenario` in closed loop (`None` when it is open loop).
+pub fn run_closed_loop(scenario: &Scenario, episode: &Episode) -> Option<ClosedLoopRun> {
+    let config = episode.closed_loop.as_ref()?;
+    match scenario.perception.model {
+        PerceptionModel::GroundTruth => {
+            let outlines = episode.actors.iter().map(|a| a.outline.polygon.vertices()).collect();
+            episode.run_closed_loop(&mut TrueOutlines { outlines })
+        }
+        PerceptionModel::Detector(_) => episode.run_closed_loop(&mut ModelPerception {
+            scenario,
+            episode,
+            labeller: Labeller::new(&scenario.ground_truth, episode.noise_stream),
+            frame_steps: config.perception_every,
+            counts: Counts::default(),
+        }),
+    }
+}
+
+/// The reference of a closed-loop study: every episode of `file` (its seed; `episodes`, or
+/// its own count) in closed loop with perfect perception, whatever the file's mode and model.
+/// Outcomes in episode order.
+pub fn perfect_perception_outcomes(
+    file: &ScenarioFile,
+    episodes: Option<u64>,
+) -> Result<Vec<Outcomes>, RunError> {
+    let seed = file.seed();
+    (0..episodes.unwrap_or(file.episodes()))
+        .into_par_iter()
+        .map(|episode_idx| {
+            let mut scenario = file.resolve(Draw::Episode { seed, episode: episode_idx })?;
+            scenario.mode = Mode::ClosedLoop;
+            scenario.perception.model = PerceptionModel::GroundTruth;
+            let episode = Episode::new(&scenario, seed, episode_idx).map_err(|problems| {
+                ScenarioError::Invalid(
+                    problems
+                        .into_iter()
+                        .map(|p| file.source().problem_at(&p.field, p.message))
+                        .collect(),
+                )
+            })?;
+            let run = run_closed_loop(&scenario, &episode).expect("the mode is closed loop");
+            Ok(episode_outcomes(&scenario, &episode, &run))
+        })
+        .collect()
+}
+
+/// The outcomes of a closed-loop `run` of `episode`.
+pub fn episode_outcomes(scenario: &Scenario, episode: &Episode, run: &ClosedLoopRun) -> Outcomes {
+    let (length, width) = episode.actors[0].outline.tight_size();
+    let outlines: Vec<&[Vec2]> =
+        episode.actors.iter().map(|a| a.outline.polygon.vertices()).collect();
+    outcomes(&run.record, &outlines, &run.ego, width, length / 2.0, &scenario.ego.planner)
+}

@@ -1,0 +1,83 @@
+//! Closed loop: perfect perception drives the shipped scenarios marked `closed_loop_safe`
+//! without collisions or phantom braking; on the paper's Fig. 1 geometry a protruding box
+//! makes the ego brake for nothing and a sluggish follower run into it; closed loop is
+//! deterministic for any thread count.
+
+use egolab_scenario::{Mode, ScenarioFile};
+use egolab_study::closed_loop::perfect_perception_outcomes;
+use egolab_study::{RunOptions, RunOutput, run};
+use std::path::{Path, PathBuf};
+
+fn scenarios() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios")
+}
+
+fn shipped() -> Vec<ScenarioFile> {
+    let mut paths: Vec<PathBuf> = std::fs::read_dir(scenarios())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    paths.sort();
+    paths.iter().map(|p| ScenarioFile::load(p).unwrap()).collect()
+}
+
+#[test]
+fn perfect_perception_drives_every_safe_scenario_without_collision_or_phantom_braking() {
+    let safe: Vec<ScenarioFile> = shipped().into_iter().filter(|f| f.closed_loop_safe()).collect();
+    assert!(safe.len() >= 5, "the library marks at least five scenarios safe");
+    for file in &safe {
+        let outcomes = perfect_perception_outcomes(file, None).unwrap();
+        assert_eq!(outcomes.len() as u64, file.episodes());
+        for (episode, o) in outcomes.iter().enumerate() {
+            let name = file.name();
+            assert!(o.collisions.is_empty(), "{name} episode {episode}: {:?}", o.collisions);
+            assert_eq!(o.phantom_braking(), 0, "{name} episode {episode}: {:?}", o.hard_braking);
+            assert!(o.progress > 0.0, "{name} episode {episode} went nowhere");
+        }
+    }
+}
+
+fn fig1() -> ScenarioFile {
+    let file = ScenarioFile::load(&scenarios().join("closed-loop-fig1.toml")).unwrap();
+    assert_eq!(file.mode(), Mode::ClosedLoop);
+    file
+}
+
+#[test]
+fn a_protruding_box_brakes_for_nothing_and_the_follower_runs_into_the_ego() {
+    let out = run(&fig1(), RunOptions::default()).unwrap();
+    let o = &out.outcomes[0];
+    // The annotated box reaches into the ego's path, the true outline does not: every hard
+    // braking is for nothing, and the ego stops short of the parked car (its centre is 70 m
+    // ahead of the ego's start, s = 110 against 40).
+    assert!(!o.hard_braking.is_empty(), "{o:?}");
+    assert_eq!(o.phantom_braking(), o.hard_braking.len(), "{o:?}");
+    assert!(o.hard_braking[0].peak > 4.0, "{o:?}");
+    assert!(o.progress < 70.0, "{o:?}");
+    // The follower reacts 1.5 s late: it hits the stopped ego from behind.
+    let hit = o.collisions.iter().find(|c| out.actor_ids[c.other] == "follower");
+    assert!(hit.is_some_and(|c| c.relative_speed > 0.5), "{:?}", o.collisions);
+    assert!(o.collisions.iter().all(|c| out.actor_ids[c.other] != "angled"), "{o:?}");
+    // Perfect perception: the true outline clears the ego's path, so it never brakes and
+    // nobody is hit; it keeps 12 m/s for the whole run (duration 10 s plus the default
+    // evaluation horizon of 10 s: 240 m).
+    let perfect = &perfect_perception_outcomes(&fig1(), None).unwrap()[0];
+    assert!(perfect.hard_braking.is_empty() && perfect.collisions.is_empty(), "{perfect:?}");
+    assert!((perfect.progress - 240.0).abs() < 1e-6, "{perfect:?}");
+    assert!(perfect.min_distance.is_some_and(|d| d > 0.0), "{perfect:?}");
+}
+
+fn run_on(threads: usize) -> RunOutput {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    let options = RunOptions { episodes: Some(3), ..RunOptions::default() };
+    pool.install(|| run(&fig1(), options)).unwrap()
+}
+
+#[test]
+fn closed_loop_is_deterministic_for_any_thread_count() {
+    let (one, two) = (run_on(1), run_on(2));
+    assert_eq!(one.outcomes, two.outcomes);
+    assert_eq!(one.frames, two.frames);
+    assert_eq!(one.outcomes.len(), 3);
+}
