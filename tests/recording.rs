@@ -91,3 +91,34 @@ fn a_recording_reads_back_with_the_mcap_package_and_is_byte_identical_on_rerun()
     );
     assert!(report["first_cloud"].as_u64().unwrap() > 100, "{report}");
 }
+
+#[test]
+fn a_closed_loop_recording_shows_the_planners_intent() {
+    let dir = scratch("recording-closed");
+    let scenario = root().join("scenarios/closed-loop-fig1.toml");
+    let out = Command::new(env!("CARGO_BIN_EXE_egolab"))
+        .arg("run")
+        .arg(&scenario)
+        .args(["--out", "o", "--record", "o/run.mcap"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out =
+        Command::new(python()).args(["-c", READER]).arg(dir.join("o/run.mcap")).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    // A decision per perception frame: every 0.1 s from 0 to 10 s.
+    let planner = &report["topics"]["/planner"];
+    assert_eq!(planner["schema"], "egolab.PlannerIntent", "{report}");
+    assert_eq!(planner["count"], 101, "{report}");
+    assert_eq!(planner["monotonic"], true);
+    let ids: Vec<&str> =
+        report["first_scene"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
+    assert!(ids.contains(&"ego/intent"), "{ids:?}");
+    // outcomes.json beside it names the rear-end collision.
+    let outcomes: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("o/outcomes.json")).unwrap()).unwrap();
+    assert_eq!(outcomes["format"], "egolab.outcomes/1");
+    assert_eq!(outcomes["episodes"][0]["collisions"][0]["with"], "follower", "{outcomes}");
+}

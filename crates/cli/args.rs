@@ -189,6 +189,12 @@ pub struct StudyArgs {
     /// Also write records.csv: every known pair at every time, for every configuration.
     #[arg(long)]
     pub records: bool,
+    /// Also drive every episode in closed loop with each configuration and with perfect
+    /// perception, and report the outcomes (collision, phantom-braking and hard-braking rates,
+    /// time to collision, progress) beside the open-loop metrics, with how well SDE-APD and
+    /// IoU-AP rank the configurations by them (default folder: reports/NAME-closed-loop).
+    #[arg(long)]
+    pub closed_loop: bool,
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,

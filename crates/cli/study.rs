@@ -24,6 +24,9 @@ pub fn study(args: &StudyArgs) -> anyhow::Result<u8> {
     let configurations = configurations(&args.presets, &args.shapes);
     let out_dir = match &args.out {
         Some(dir) => dir.clone(),
+        None if args.closed_loop => {
+            Path::new("reports").join(format!("{}-closed-loop", files[0].0.name()))
+        }
         None => Path::new("reports").join(files[0].0.name()),
     };
     let total: u64 = files.iter().map(|(f, _)| args.episodes.unwrap_or(f.episodes())).sum();
@@ -35,6 +38,7 @@ pub fn study(args: &StudyArgs) -> anyhow::Result<u8> {
         configurations: &configurations,
         records: args.records,
         progress: Some(&tick),
+        closed_loop: args.closed_loop,
     };
     let started = Instant::now();
     let run = || correlation::study(&inputs, options);

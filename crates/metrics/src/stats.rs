@@ -48,6 +48,34 @@ pub fn spearman(x: &[f64], y: &[f64]) -> Option<f64> {
     pearson(&average_ranks(x), &average_ranks(y))
 }
 
+/// Kendall's tau-b: `(C - D) / sqrt((n0 - n1) (n0 - n2))` over the `n0` pairs, with `C`
+/// concordant and `D` discordant pairs and `n1`, `n2` the pairs tied in `x` and in `y`;
+/// `None` with fewer than 2 points or when either side is all ties.
+pub fn kendall(x: &[f64], y: &[f64]) -> Option<f64> {
+    if x.len() != y.len() || x.len() < 2 {
+        return None;
+    }
+    let (mut concordant, mut discordant, mut tied_x, mut tied_y, mut pairs) =
+        (0i64, 0i64, 0i64, 0i64, 0i64);
+    for i in 0..x.len() {
+        for j in i + 1..x.len() {
+            pairs += 1;
+            let (dx, dy) = (x[i].total_cmp(&x[j]), y[i].total_cmp(&y[j]));
+            if dx.is_eq() {
+                tied_x += 1;
+            }
+            if dy.is_eq() {
+                tied_y += 1;
+            }
+            if dx.is_ne() && dy.is_ne() {
+                if dx == dy { concordant += 1 } else { discordant += 1 }
+            }
+        }
+    }
+    let denominator = (((pairs - tied_x) * (pairs - tied_y)) as f64).sqrt();
+    (denominator > 0.0).then(|| (concordant - discordant) as f64 / denominator)
+}
+
 fn average_ranks(values: &[f64]) -> Vec<f64> {
     let mut order: Vec<usize> = (0..values.len()).collect();
     order.sort_by(|&a, &b| values[a].total_cmp(&values[b]));
@@ -71,6 +99,20 @@ fn average_ranks(values: &[f64]) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn kendall_counts_concordant_and_discordant_pairs_and_ties() {
+        // One swapped pair of six: (5 - 1) / 6.
+        let tau = kendall(&[1.0, 2.0, 3.0, 4.0], &[1.0, 3.0, 2.0, 4.0]).unwrap();
+        assert!((tau - 4.0 / 6.0).abs() < 1e-15);
+        // Ties: pairs (2,3) tied in x and (3,4) tied in y, four concordant: 4 / sqrt(5 * 5)
+        // (scipy.stats.kendalltau gives 0.8 too).
+        let tau = kendall(&[1.0, 2.0, 2.0, 3.0], &[1.0, 2.0, 3.0, 3.0]).unwrap();
+        assert!((tau - 0.8).abs() < 1e-15);
+        assert_eq!(kendall(&[1.0, 2.0], &[3.0, 1.0]), Some(-1.0));
+        assert_eq!(kendall(&[1.0, 1.0], &[3.0, 1.0]), None);
+        assert_eq!(kendall(&[1.0], &[3.0]), None);
+    }
 
     #[test]
     fn median_of_even_count_is_mean_of_middle_pair() {

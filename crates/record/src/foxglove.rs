@@ -198,6 +198,21 @@ pub struct FrameStats {
     pub nearest_ground_truth: Option<f64>,
 }
 
+/// What the closed-loop planner decided at one perception frame (an egolab message).
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+#[schemars(title = "egolab.PlannerIntent")]
+pub struct PlannerIntent {
+    /// Simulation time of the frame it answered, seconds.
+    pub t: f64,
+    /// The speed it commanded, m/s.
+    pub target_speed: f64,
+    /// The gap to the nearest perceived shape in its path, metres (absent: a free path).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gap: Option<f64>,
+    /// Whether it braked for an emergency.
+    pub emergency: bool,
+}
+
 /// Base64 (RFC 4648, with padding).
 pub fn base64(bytes: &[u8]) -> String {
     const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";

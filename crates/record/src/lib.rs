@@ -4,7 +4,8 @@
 //! [`write_mcap`] turns a [`Recording`] (an episode, its record and its perception frames) into
 //! the bytes of an MCAP file: topics [`TOPICS`] carry `foxglove.SceneUpdate` (the road; per
 //! frame the outlines, ground-truth boxes, detections and the scaled ego collision box),
-//! `foxglove.PointCloud` (per lidar scan) and `egolab.FrameStats` (numbers to plot), all JSON
+//! `foxglove.PointCloud` (per lidar scan) and `egolab.FrameStats` (numbers to plot), and in
+//! closed loop [`PLANNER_TOPIC`] (`egolab.PlannerIntent`, with the planner's path in the scene), all JSON
 //! with JSON Schemas generated from the message types in [`foxglove`]. Stamped with simulation
 //! time; the same episode gives the same bytes.
 //!
@@ -29,6 +30,7 @@
 //!     frames: &[],
 //!     frame_steps: 2,
 //!     ego_scale: 0.8,
+//!     intents: &[],
 //! };
 //! let bytes = egolab_record::write_mcap(&recording).expect("writes");
 //! assert_eq!(&bytes[..8], b"\x89MCAP0\r\n");
@@ -41,4 +43,4 @@ pub mod foxglove;
 mod recording;
 
 pub use error::RecordError;
-pub use recording::{Recording, TOPICS, write_mcap};
+pub use recording::{PLANNER_TOPIC, Recording, TOPICS, write_mcap};

@@ -9,13 +9,14 @@
 
 use crate::error::RecordError;
 use crate::foxglove::{
-    Color, FrameStats, LinePrimitive, PackedElementField, PointCloud, Pose, SceneEntity,
-    SceneUpdate, TextPrimitive, Time, Vector3, base64,
+    Color, FrameStats, LinePrimitive, PackedElementField, PlannerIntent, PointCloud, Pose,
+    SceneEntity, SceneUpdate, TextPrimitive, Time, Vector3, base64,
 };
 use egolab_geom::{Box2, Vec2};
 use egolab_metrics::{DetectionShape, Frame};
 use egolab_sim::Episode;
 use egolab_sim::Record;
+use egolab_sim::closed_loop::Intent;
 use egolab_sim::lidar::Scan;
 use mcap::records::MessageHeader;
 use std::collections::BTreeMap;
@@ -36,7 +37,14 @@ pub struct Recording<'a> {
     pub frame_steps: usize,
     /// The collision test's ego growth (metrics.md: length and width times `1 + ego_scale`).
     pub ego_scale: f64,
+    /// In closed loop, the planner's decision at each frame (empty in open loop): written to
+    /// [`PLANNER_TOPIC`], and its path ahead drawn in `/scene`.
+    pub intents: &'a [Intent],
 }
+
+/// The closed-loop planner's decisions (`egolab.PlannerIntent`), only in closed-loop
+/// recordings.
+pub const PLANNER_TOPIC: &str = "/planner";
 
 const GREY: Color = Color { r: 0.55, g: 0.55, b: 0.55, a: 1.0 };
 const WHITE: Color = Color { r: 0.9, g: 0.9, b: 0.9, a: 1.0 };
@@ -44,6 +52,7 @@ const BLUE: Color = Color { r: 0.2, g: 0.5, b: 1.0, a: 1.0 };
 const GREEN: Color = Color { r: 0.2, g: 0.85, b: 0.3, a: 1.0 };
 const RED: Color = Color { r: 1.0, g: 0.25, b: 0.2, a: 1.0 };
 const YELLOW: Color = Color { r: 1.0, g: 0.85, b: 0.1, a: 0.8 };
+const CYAN: Color = Color { r: 0.1, g: 0.9, b: 0.9, a: 0.9 };
 
 fn nanos(t_s: f64) -> u64 {
     (t_s * 1e9).round() as u64
@@ -129,6 +138,14 @@ pub fn write_mcap(recording: &Recording<'_>) -> Result<Vec<u8>, RecordError> {
         "egolab.FrameStats",
         schemars::schema_for!(FrameStats).to_value(),
     )?;
+    if !recording.intents.is_empty() {
+        schema(
+            &mut writer,
+            PLANNER_TOPIC,
+            "egolab.PlannerIntent",
+            schemars::schema_for!(PlannerIntent).to_value(),
+        )?;
+    }
     let mut sequence = 0u32;
     let mut write = |writer: &mut mcap::Writer<Cursor<Vec<u8>>>,
                      topic: &str,
@@ -151,14 +168,28 @@ pub fn write_mcap(recording: &Recording<'_>) -> Result<Vec<u8>, RecordError> {
     let frame_period_ns = nanos(recording.frame_steps as f64 * dt);
     write(&mut writer, "/road", 0, serde_json::to_vec(&road(episode))?)?;
     let mut scans = record.scans.iter().peekable();
+    let mut intents = recording.intents.iter().peekable();
     for (step, poses) in record.poses.iter().enumerate() {
         let t_ns = nanos(step as f64 * dt);
         let frame = (step % recording.frame_steps == 0)
             .then(|| recording.frames.get(step / recording.frame_steps))
             .flatten();
+        let intent = intents.next_if(|i| (i.t / dt).round() as usize == step);
         if let Some(frame) = frame {
-            let update = scene(recording, frame, poses, t_ns, frame_period_ns);
+            let mut update = scene(recording, frame, poses, t_ns, frame_period_ns);
+            if let (Some(intent), Some(ego)) = (intent, poses[0]) {
+                update.entities.push(intent_path(episode, intent, ego, t_ns, frame_period_ns));
+            }
             write(&mut writer, "/scene", t_ns, serde_json::to_vec(&update)?)?;
+        }
+        if let Some(intent) = intent {
+            let message = PlannerIntent {
+                t: intent.t,
+                target_speed: intent.target_speed,
+                gap: intent.gap,
+                emergency: intent.emergency,
+            };
+            write(&mut writer, PLANNER_TOPIC, t_ns, serde_json::to_vec(&message)?)?;
         }
         if let Some(scan) = scans.next_if(|scan| scan.step as usize == step) {
             write(&mut writer, "/lidar", t_ns, serde_json::to_vec(&cloud(scan, t_ns))?)?;
@@ -260,6 +291,27 @@ fn scene(
         Vec::new(),
     ));
     SceneUpdate { deletions: Vec::new(), entities }
+}
+
+/// The planner's path ahead: its route from the ego's front to the nearest perceived shape in
+/// its path (or 30 m on a free path), cyan, red when it brakes for an emergency.
+fn intent_path(
+    episode: &Episode,
+    intent: &Intent,
+    ego: egolab_geom::Pose2,
+    t_ns: u64,
+    life_ns: u64,
+) -> SceneEntity {
+    let egolab_sim::motion::Motion::Follow(follow) = &episode.actors[0].motion else {
+        unreachable!("the ego follows a route")
+    };
+    let path = follow.route().path();
+    let front = path.project(ego.position).s + episode.actors[0].outline.tight_size().0 / 2.0;
+    let ahead = intent.gap.unwrap_or(30.0).max(0.0);
+    let n = (ahead.ceil() as usize).max(1);
+    let points = (0..=n).map(|i| path.at(front + ahead * i as f64 / n as f64).position);
+    let color = if intent.emergency { RED } else { CYAN };
+    entity(t_ns, "ego/intent".to_owned(), life_ns, vec![line(0, points, color, 0.15)], Vec::new())
 }
 
 fn stats(record: &Record, frame: &Frame, step: usize) -> FrameStats {

@@ -23,6 +23,7 @@ fn bench(c: &mut Criterion) {
         configurations: &configurations,
         records: false,
         progress: None,
+        closed_loop: false,
     };
     let once = study(&files, options).unwrap();
     eprintln!(

@@ -61,6 +61,7 @@ pub fn calibrate(file: &ScenarioFile, episodes: Option<u64>) -> Result<Calibrati
         configurations: &configurations,
         records: false,
         progress: None,
+        closed_loop: false,
     };
     let study = study(&[(file, "")], options)?;
     let rows: Vec<Row> = PAPER

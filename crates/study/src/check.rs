@@ -126,6 +126,7 @@ pub fn check_file(
         configurations: &configurations,
         records: false,
         progress,
+        closed_loop: false,
     };
     let study = study(&[(file, "")], options)?;
     let scored: Vec<Scored<'_>> = study

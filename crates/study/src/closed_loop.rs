@@ -14,7 +14,7 @@ use crate::run::RunError;
 use egolab_geom::Vec2;
 use egolab_metrics::DetectionShape;
 use egolab_perception::Counts;
-use egolab_scenario::{Draw, Mode, PerceptionModel, Scenario, ScenarioError, ScenarioFile};
+use egolab_scenario::{Draw, Mode, PerceptionModel, Scenario, ScenarioFile};
 use egolab_sim::closed_loop::{Outcomes, Perceive, Perceived, TrueOutlines, outcomes};
 use egolab_sim::{ClosedLoopRun, Episode, Record};
 use rayon::prelude::*;
@@ -84,20 +84,24 @@ pub fn perfect_perception_outcomes(
         .into_par_iter()
         .map(|episode_idx| {
             let mut scenario = file.resolve(Draw::Episode { seed, episode: episode_idx })?;
-            scenario.mode = Mode::ClosedLoop;
             scenario.perception.model = PerceptionModel::GroundTruth;
-            let episode = Episode::new(&scenario, seed, episode_idx).map_err(|problems| {
-                ScenarioError::Invalid(
-                    problems
-                        .into_iter()
-                        .map(|p| file.source().problem_at(&p.field, p.message))
-                        .collect(),
-                )
-            })?;
-            let run = run_closed_loop(&scenario, &episode).expect("the mode is closed loop");
-            Ok(episode_outcomes(&scenario, &episode, &run))
+            closed_loop_outcomes(file, scenario, seed, episode_idx)
         })
         .collect()
+}
+
+/// `scenario` (episode `episode_idx` of `file`, its perception model as it is) planned and
+/// run in closed loop, whatever its mode: its outcomes.
+pub(crate) fn closed_loop_outcomes(
+    file: &ScenarioFile,
+    mut scenario: Scenario,
+    seed: u64,
+    episode_idx: u64,
+) -> Result<Outcomes, RunError> {
+    scenario.mode = Mode::ClosedLoop;
+    let episode = crate::run::episode_of(file, &scenario, seed, episode_idx)?;
+    let run = run_closed_loop(&scenario, &episode).expect("the mode is closed loop");
+    Ok(episode_outcomes(&scenario, &episode, &run))
 }
 
 /// The outcomes of a closed-loop `run` of `episode`.

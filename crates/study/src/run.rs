@@ -110,7 +110,19 @@ pub(crate) fn plan(
     episode_idx: u64,
 ) -> Result<(Scenario, Episode), ScenarioError> {
     let scenario = file.resolve(Draw::Episode { seed, episode: episode_idx })?;
-    let episode = Episode::new(&scenario, seed, episode_idx).map_err(|problems| {
+    let episode = episode_of(file, &scenario, seed, episode_idx)?;
+    Ok((scenario, episode))
+}
+
+/// Episode `episode_idx` of `scenario` (resolved from `file`) planned, problems located in
+/// `file`.
+pub(crate) fn episode_of(
+    file: &ScenarioFile,
+    scenario: &Scenario,
+    seed: u64,
+    episode_idx: u64,
+) -> Result<Episode, ScenarioError> {
+    Episode::new(scenario, seed, episode_idx).map_err(|problems| {
         let located: Vec<Problem> = problems
             .into_iter()
             .map(|p| {
@@ -118,8 +130,7 @@ pub(crate) fn plan(
             })
             .collect();
         ScenarioError::Invalid(located)
-    })?;
-    Ok((scenario, episode))
+    })
 }
 
 /// `scenario` (episode `episode_idx`) perceived by `detector` instead of its own model, the
@@ -159,13 +170,14 @@ pub fn run(file: &ScenarioFile, options: RunOptions<'_>) -> Result<RunOutput, Ru
                 }
                 None => scenario,
             };
-            let (record, outcome) = match crate::closed_loop::run_closed_loop(&scenario, &episode) {
-                Some(run) => {
-                    let found = crate::closed_loop::episode_outcomes(&scenario, &episode, &run);
-                    (run.record, Some(found))
-                }
-                None => (episode.run(), None),
-            };
+            let (record, outcome, intents) =
+                match crate::closed_loop::run_closed_loop(&scenario, &episode) {
+                    Some(run) => {
+                        let found = crate::closed_loop::episode_outcomes(&scenario, &episode, &run);
+                        (run.record, Some(found), run.intents)
+                    }
+                    None => (episode.run(), None, Vec::new()),
+                };
             let (frames, counts) = episode_frames(&scenario, &name, episode_idx, &episode, &record);
             let config = Config::default();
             let recording = (options.record == Some(episode_idx))
@@ -176,6 +188,7 @@ pub fn run(file: &ScenarioFile, options: RunOptions<'_>) -> Result<RunOutput, Ru
                         frames: &frames,
                         frame_steps: frame_steps(&scenario),
                         ego_scale: config.ego_scale,
+                        intents: &intents,
                     })
                 })
                 .transpose()

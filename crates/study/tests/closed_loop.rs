@@ -81,3 +81,73 @@ fn closed_loop_is_deterministic_for_any_thread_count() {
     assert_eq!(one.frames, two.frames);
     assert_eq!(one.outcomes.len(), 3);
 }
+
+mod study {
+    use super::fig1;
+    use egolab_scenario::ShapeKind;
+    use egolab_study::closed_loop::perfect_perception_outcomes;
+    use egolab_study::correlation::{Configuration, StudyOptions, Tables, render, study};
+    use egolab_study::{RunError, RunOptions, run};
+
+    fn configurations() -> Vec<Configuration> {
+        [("gt-box", ShapeKind::Box), ("pvrcnn-like", ShapeKind::Starpoly)]
+            .map(|(preset, shape)| Configuration { preset: preset.into(), shape })
+            .to_vec()
+    }
+
+    fn options(configurations: &[Configuration], closed_loop: bool) -> StudyOptions<'_> {
+        StudyOptions {
+            episodes: Some(2),
+            seed: None,
+            configurations,
+            records: false,
+            progress: None,
+            closed_loop,
+        }
+    }
+
+    #[test]
+    fn the_closed_loop_study_drives_each_configuration_as_a_closed_loop_run_does() {
+        let file = fig1();
+        let configurations = configurations();
+        let done = study(&[(&file, "")], options(&configurations, true)).unwrap();
+        let closed = done.closed_loop.as_ref().unwrap();
+        // The file's own model is gt-box boxes: the study's first configuration, run in
+        // closed loop, is `egolab run` of the file; the reference is perfect perception.
+        let own = run(&file, RunOptions { episodes: Some(2), ..RunOptions::default() }).unwrap();
+        assert_eq!(closed.per_configuration[0], own.outcomes);
+        assert_eq!(closed.reference, perfect_perception_outcomes(&file, Some(2)).unwrap());
+        assert_eq!(closed.per_configuration[1].len(), 2);
+        // Its tables: a row per configuration and the reference; 4 metrics x 6 outcomes;
+        // 6 outcomes x 2 correlations.
+        let tables = Tables::of(&done);
+        let rows = |name: &str| tables.tables.iter().find(|t| t.name == name).unwrap().rows.len();
+        assert_eq!(rows("closed_loop"), 3);
+        assert_eq!(rows("closed_loop_ranks"), 24);
+        assert_eq!(rows("closed_loop_sde_vs_iou"), 12);
+        let report = render(&done, &tables).unwrap();
+        let md = report.iter().find(|f| f.name == "report.md").unwrap();
+        assert!(String::from_utf8_lossy(&md.bytes).contains("## Closed loop"));
+    }
+
+    #[test]
+    fn an_open_loop_study_refuses_a_closed_loop_file() {
+        let configurations = configurations();
+        let refused = study(&[(&fig1(), "")], options(&configurations, false));
+        assert!(matches!(refused, Err(RunError::ClosedLoopStudy { .. })), "{refused:?}");
+    }
+
+    #[test]
+    fn the_closed_loop_report_is_the_same_on_one_thread_and_two() {
+        let configurations = configurations();
+        let bytes = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| {
+                let done = study(&[(&fig1(), "")], options(&configurations, true)).unwrap();
+                let files = render(&done, &Tables::of(&done)).unwrap();
+                files.into_iter().find(|f| f.name == "results.json").unwrap().bytes
+            })
+        };
+        assert_eq!(bytes(1), bytes(2));
+    }
+}

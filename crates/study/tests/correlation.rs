@@ -31,6 +31,7 @@ fn options(configurations: &[Configuration]) -> StudyOptions<'_> {
         configurations,
         records: false,
         progress: None,
+        closed_loop: false,
     }
 }
 

@@ -13,6 +13,7 @@
 //! histogram counts), merged in episode order, so the results do not depend on the thread
 //! count and memory never holds frames, lidar points or outlines beyond one episode's.
 
+mod closed;
 mod episode;
 mod findings;
 mod plots;
@@ -20,6 +21,7 @@ mod report;
 mod stats;
 mod tables;
 
+pub use closed::ClosedLoopOutcomes;
 pub use report::{ReportFile, render};
 pub use stats::{CollisionSums, Interval};
 pub use tables::Tables;
@@ -96,6 +98,10 @@ pub struct StudyOptions<'a> {
     pub records: bool,
     /// Called once per finished episode, from any thread.
     pub progress: Option<&'a (dyn Fn() + Sync)>,
+    /// Also drive every episode in closed loop with each configuration and with perfect
+    /// perception ([`Study::closed_loop`]); closed-loop scenario files are then welcome, their
+    /// open-loop metrics taken with the ego following its drive.
+    pub closed_loop: bool,
 }
 
 /// Where a study's scenario came from (provenance in `results.json`).
@@ -227,6 +233,8 @@ pub struct Study {
     pub results: Vec<ConfigResult>,
     /// Episodes run over all scenarios.
     pub episodes: u64,
+    /// With [`StudyOptions::closed_loop`], every episode's closed-loop outcomes.
+    pub closed_loop: Option<ClosedLoopOutcomes>,
 }
 
 impl Study {
@@ -243,8 +251,9 @@ pub fn study(
 ) -> Result<Study, RunError> {
     let configurations = options.configurations;
     assert!(!configurations.is_empty(), "a study needs a configuration");
-    if let Some((file, _)) =
-        files.iter().find(|(f, _)| f.mode() == egolab_scenario::Mode::ClosedLoop)
+    if let Some((file, _)) = files
+        .iter()
+        .find(|(f, _)| !options.closed_loop && f.mode() == egolab_scenario::Mode::ClosedLoop)
     {
         return Err(RunError::ClosedLoopStudy { scenario: file.source().name().to_owned() });
     }
@@ -255,6 +264,10 @@ pub fn study(
         .collect();
     let mut scenarios = Vec::new();
     let mut total = 0;
+    let mut closed_loop = options.closed_loop.then(|| ClosedLoopOutcomes {
+        reference: Vec::new(),
+        per_configuration: vec![Vec::new(); configurations.len()],
+    });
     for &(file, sha256) in files {
         let seed = options.seed.unwrap_or(file.seed());
         let episodes = options.episodes.unwrap_or(file.episodes());
@@ -267,7 +280,7 @@ pub fn study(
                 file.read_preset(&c.preset).map(|preset| (detector, preset))
             })
             .collect::<Result<_, _>>()?;
-        let per_episode: Vec<EpisodeResult> = (0..episodes)
+        let per_episode: Vec<(EpisodeResult, Option<closed::EpisodeOutcomes>)> = (0..episodes)
             .into_par_iter()
             .map(|episode_idx| -> Result<_, RunError> {
                 let (scenario, episode) = plan(file, seed, episode_idx)?;
@@ -289,15 +302,25 @@ pub fn study(
                         },
                     ));
                 }
+                let closed = options
+                    .closed_loop
+                    .then(|| closed::episode(file, &scenario, &presets, seed, episode_idx))
+                    .transpose()?;
                 if let Some(progress) = options.progress {
                     progress();
                 }
-                Ok(out)
+                Ok((out, closed))
             })
             .collect::<Result<_, _>>()?;
-        for episode in per_episode {
+        for (episode, closed) in per_episode {
             for (result, part) in results.iter_mut().zip(episode) {
                 result.merge(part);
+            }
+            if let (Some(all), Some(closed)) = (closed_loop.as_mut(), closed) {
+                all.reference.push(closed.reference);
+                for (per, o) in all.per_configuration.iter_mut().zip(closed.per_configuration) {
+                    per.push(o);
+                }
             }
         }
         scenarios.push(Provenance {
@@ -309,7 +332,13 @@ pub fn study(
         });
         total += episodes;
     }
-    Ok(Study { scenarios, configurations: configurations.to_vec(), results, episodes: total })
+    Ok(Study {
+        scenarios,
+        configurations: configurations.to_vec(),
+        results,
+        episodes: total,
+        closed_loop,
+    })
 }
 
 /// The evaluation of an empty configuration.

@@ -274,5 +274,63 @@ fn markdown(
         "CVC detections with fewer than 3 non-collinear points inside the box, reported as the box (`cvc_fallbacks.csv`).\n"
     );
     s.push_str(&md_table(tables.table("cvc_fallbacks"), |_| true));
+    if study.closed_loop.is_some() {
+        closed_loop_section(&mut s, tables);
+    }
     s
+}
+
+/// The closed-loop section: outcomes by configuration, the rank agreements, SDE-APD against
+/// IoU-AP.
+fn closed_loop_section(s: &mut String, tables: &Tables) {
+    let _ = writeln!(s, "\n## Closed loop\n");
+    let _ = writeln!(
+        s,
+        "Every episode driven again in closed loop by each configuration, and by perfect perception \
+         (true outlines) as the reference: the ego's planner sees only the perceived shapes \
+         (docs/scenario-format.md, \"Closed loop\"). Rates are shares of episodes with at least one \
+         ego collision, phantom braking (hard braking with no true outline in the ego's path) or \
+         hard braking; `min_ttc_median` is the median of each episode's least time to collision, \
+         s; `progress_mean` the mean metres driven. Next to them, the configuration's open-loop \
+         metrics (`closed_loop.csv`).\n"
+    );
+    s.push_str(&md_table(tables.table("closed_loop"), |_| true));
+    let _ = writeln!(
+        s,
+        "\nHow each open-loop metric ranks the configurations by each outcome: Kendall's tau and \
+         Spearman's rho across the detector configurations, signed so that positive means the \
+         better metric goes with the better outcome, with 95% bootstrap intervals over episodes \
+         (`closed_loop_ranks.csv`).\n"
+    );
+    s.push_str(&md_table(tables.table("closed_loop_ranks"), |_| true));
+    let _ = writeln!(
+        s,
+        "\nSDE-APD's agreement minus IoU-AP's, with its 95% bootstrap interval: a claim only where \
+         the interval excludes 0 (`closed_loop_sde_vs_iou.csv`).\n"
+    );
+    let versus = tables.table("closed_loop_sde_vs_iou");
+    s.push_str(&md_table(versus, |_| true));
+    let claims: Vec<String> = versus
+        .rows
+        .iter()
+        .filter_map(|row| match (&row[0], &row[1], &row[5]) {
+            (Cell::Text(outcome), Cell::Text(correlation), Cell::Text(verdict))
+                if !verdict.starts_with("no claim") =>
+            {
+                Some(format!("{verdict} by {outcome} ({correlation})"))
+            }
+            _ => None,
+        })
+        .collect();
+    let _ = writeln!(
+        s,
+        "\n{}",
+        if claims.is_empty() {
+            "On these episodes neither metric ranks the configurations by any outcome better than the \
+             other beyond the bootstrap's uncertainty."
+                .to_owned()
+        } else {
+            format!("Claims that hold beyond the bootstrap's uncertainty: {}.", claims.join("; "))
+        }
+    );
 }

@@ -154,7 +154,7 @@ pub fn bootstrap(episodes: &[Curve], against: Against, seed: u64, key: &str) -> 
     [interval(all.0, pearsons), interval(all.1, spearmans)]
 }
 
-fn interval(estimate: Option<f64>, mut values: Vec<f64>) -> Interval {
+pub(crate) fn interval(estimate: Option<f64>, mut values: Vec<f64>) -> Interval {
     values.sort_by(f64::total_cmp);
     let at = |q: f64| -> Option<f64> {
         if values.is_empty() {

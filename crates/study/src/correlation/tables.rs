@@ -164,6 +164,10 @@ impl Tables {
         let mut tables =
             Tables { reports, box_report, curve, correlations, sweeps, tables: vec![] };
         tables.tables = tables.build(study);
+        if let Some(closed) = &study.closed_loop {
+            let seed = bootstrap_seed(study);
+            tables.tables.extend(super::closed::tables(study, &tables.reports, closed, seed));
+        }
         tables
     }
 

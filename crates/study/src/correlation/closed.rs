@@ -1,0 +1,304 @@
+//! The closed-loop part of the study (`egolab study --closed-loop`): every configuration, and
+//! perfect perception as the reference, drives every episode in closed loop; per
+//! configuration its outcomes, and how well each open-loop metric ranks the configurations by
+//! them.
+//!
+//! # Choices
+//! - Rates are over episodes: the share of episodes with at least one collision, phantom
+//!   braking or hard braking; the excess collision rate counts only episodes that perfect
+//!   perception drives without a collision (scripted traffic can hit even a perfect driver); min TTC is the median over episodes of each episode's least
+//!   time to collision (episodes never closing on anything left out); progress the mean.
+//! - "Agreement" of a metric with an outcome is its rank correlation across the detector
+//!   configurations, signed so that positive means "the better metric goes with the better
+//!   outcome" (negated for collision, phantom-braking and hard-braking rates).
+//! - The bootstrap resamples episodes (with replacement, the same resample for every
+//!   configuration) and recomputes the outcomes; the open-loop metrics stay at their values on
+//!   all episodes, which rest on many more cases (every frame) than the outcomes (one per
+//!   episode). "SDE-APD ranks better than IoU-AP" is claimed for an outcome only where the
+//!   95% interval of the difference of their agreements excludes 0, and the outcome can be
+//!   ranked by (varies across configurations) in at least 95% of the resamples.
+
+use super::Study;
+use super::stats::{Interval, RESAMPLES};
+use super::tables::{Cell, Table};
+use crate::closed_loop::closed_loop_outcomes;
+use crate::run::{RunError, with_detector};
+use egolab_metrics::Report;
+use egolab_metrics::stats::{kendall, spearman};
+use egolab_scenario::{Detector, PerceptionModel, Preset, Scenario, ScenarioFile, draw};
+use egolab_sim::closed_loop::Outcomes;
+
+/// Every episode's closed-loop outcomes (all scenarios, in order).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ClosedLoopOutcomes {
+    /// With perfect perception.
+    pub reference: Vec<Outcomes>,
+    /// Per configuration of the study, in its order.
+    pub per_configuration: Vec<Vec<Outcomes>>,
+}
+
+/// One episode's closed-loop outcomes.
+pub(crate) struct EpisodeOutcomes {
+    pub reference: Outcomes,
+    pub per_configuration: Vec<Outcomes>,
+}
+
+/// Episode `episode_idx` of `file` (`scenario` resolved for it) driven in closed loop with
+/// perfect perception and with each of `presets`.
+pub(crate) fn episode(
+    file: &ScenarioFile,
+    scenario: &Scenario,
+    presets: &[(Detector, Preset)],
+    seed: u64,
+    episode_idx: u64,
+) -> Result<EpisodeOutcomes, RunError> {
+    let mut perfect = scenario.clone();
+    perfect.perception.model = PerceptionModel::GroundTruth;
+    let reference = closed_loop_outcomes(file, perfect, seed, episode_idx)?;
+    let per_configuration = presets
+        .iter()
+        .map(|(detector, preset)| {
+            let perceived = with_detector(scenario, detector, preset, seed, episode_idx)?;
+            closed_loop_outcomes(file, perceived, seed, episode_idx)
+        })
+        .collect::<Result<_, _>>()?;
+    Ok(EpisodeOutcomes { reference, per_configuration })
+}
+
+/// An outcome measure over episodes (a configuration's and perfect perception's, each
+/// counted `weights` times) and whether more of it is better.
+struct Measure {
+    name: &'static str,
+    higher_is_better: bool,
+    of: OutcomeOf,
+}
+
+/// A measure of a configuration's episodes, given perfect perception's and each episode's
+/// weight.
+type OutcomeOf = fn(&[Outcomes], &[Outcomes], &[u64]) -> Option<f64>;
+
+/// An open-loop metric of a configuration's report.
+type MetricOf = fn(&Report) -> Option<f64>;
+
+/// The weighted share of episodes where `has(configuration's, reference's)`.
+fn share(
+    episodes: &[Outcomes],
+    reference: &[Outcomes],
+    weights: &[u64],
+    has: fn(&Outcomes, &Outcomes) -> bool,
+) -> Option<f64> {
+    let total: u64 = weights.iter().sum();
+    let with: u64 = episodes
+        .iter()
+        .zip(reference)
+        .zip(weights)
+        .filter(|((o, r), _)| has(o, r))
+        .map(|(_, w)| w)
+        .sum();
+    (total > 0).then(|| with as f64 / total as f64)
+}
+
+const MEASURES: [Measure; 6] = [
+    Measure {
+        name: "collision_rate",
+        higher_is_better: false,
+        of: |o, r, w| share(o, r, w, |o, _| !o.collisions.is_empty()),
+    },
+    Measure {
+        // What perception caused: a collision in an episode perfect perception drives clean.
+        name: "excess_collision_rate",
+        higher_is_better: false,
+        of: |o, r, w| share(o, r, w, |o, r| !o.collisions.is_empty() && r.collisions.is_empty()),
+    },
+    Measure {
+        name: "phantom_braking_rate",
+        higher_is_better: false,
+        of: |o, r, w| share(o, r, w, |o, _| o.phantom_braking() > 0),
+    },
+    Measure {
+        name: "hard_braking_rate",
+        higher_is_better: false,
+        of: |o, r, w| share(o, r, w, |o, _| !o.hard_braking.is_empty()),
+    },
+    Measure {
+        name: "min_ttc_median",
+        higher_is_better: true,
+        of: |o, _, w| {
+            let values: Vec<f64> = o
+                .iter()
+                .zip(w)
+                .flat_map(|(o, &w)| {
+                    o.min_ttc.into_iter().flat_map(move |t| std::iter::repeat_n(t, w as usize))
+                })
+                .collect();
+            egolab_metrics::stats::median(&values)
+        },
+    },
+    Measure {
+        name: "progress_mean",
+        higher_is_better: true,
+        of: |o, _, w| {
+            let total: u64 = w.iter().sum();
+            (total > 0).then(|| {
+                o.iter().zip(w).map(|(o, &w)| o.progress * w as f64).sum::<f64>() / total as f64
+            })
+        },
+    },
+];
+
+/// The open-loop metrics ranked against the outcomes: name and value from a report.
+fn metrics() -> [(&'static str, MetricOf); 4] {
+    [
+        ("sde_apd", |r| r.sde_apd),
+        ("sde_apd_2s", |r| r.ap_by_t.iter().find(|a| a.t_s == 2.0).and_then(|a| a.sde_apd)),
+        ("iou_ap", |r| r.iou_ap),
+        ("iou_apd", |r| r.iou_apd),
+    ]
+}
+
+/// Each correlation's value on all episodes and over the resamples.
+struct Correlations {
+    /// [metric][measure] -> [kendall, spearman] agreements on all episodes.
+    all: Vec<Vec<[Option<f64>; 2]>>,
+    /// The same per resample.
+    resampled: Vec<Vec<Vec<[Option<f64>; 2]>>>,
+}
+
+fn agreements(
+    metric_values: &[Option<f64>],
+    outcomes: &ClosedLoopOutcomes,
+    weights: &[u64],
+) -> Vec<[Option<f64>; 2]> {
+    MEASURES
+        .iter()
+        .map(|m| {
+            let (mut x, mut y) = (Vec::new(), Vec::new());
+            for (metric, episodes) in metric_values.iter().zip(&outcomes.per_configuration) {
+                let outcome = (m.of)(episodes, &outcomes.reference, weights);
+                if let (Some(metric), Some(outcome)) = (metric, outcome) {
+                    x.push(*metric);
+                    y.push(if m.higher_is_better { outcome } else { -outcome });
+                }
+            }
+            [kendall(&x, &y), spearman(&x, &y)]
+        })
+        .collect()
+}
+
+fn correlations(reports: &[Report], outcomes: &ClosedLoopOutcomes, seed: u64) -> Correlations {
+    let n = outcomes.reference.len();
+    let values: Vec<Vec<Option<f64>>> =
+        metrics().iter().map(|(_, f)| reports.iter().map(f).collect()).collect();
+    let ones = vec![1; n];
+    let all = values.iter().map(|v| agreements(v, outcomes, &ones)).collect();
+    let mut rng = draw::stream(seed, 0, "closed-loop");
+    let mut resampled = Vec::new();
+    if n > 0 {
+        for _ in 0..RESAMPLES {
+            let mut weights = vec![0u64; n];
+            for _ in 0..n {
+                weights[((draw::unit(&mut rng) * n as f64) as usize).min(n - 1)] += 1;
+            }
+            resampled.push(values.iter().map(|v| agreements(v, outcomes, &weights)).collect());
+        }
+    }
+    Correlations { all, resampled }
+}
+
+fn interval(estimate: Option<f64>, values: impl Iterator<Item = Option<f64>>) -> Interval {
+    super::stats::interval(estimate, values.flatten().collect())
+}
+
+/// The closed-loop tables: outcomes by configuration, rank agreements, SDE-APD against IoU-AP.
+pub(crate) fn tables(
+    study: &Study,
+    reports: &[Report],
+    outcomes: &ClosedLoopOutcomes,
+    seed: u64,
+) -> Vec<Table> {
+    let metric_fns = metrics();
+    let row = |name: String, episodes: &[Outcomes], report: Option<&Report>| {
+        let ones = vec![1; episodes.len()];
+        let mut cells = vec![Cell::Text(name), Cell::Count(episodes.len() as u64)];
+        let measure = |m: &Measure| (m.of)(episodes, &outcomes.reference, &ones);
+        cells.extend(MEASURES.iter().map(|m| Cell::Number(measure(m))));
+        cells.extend(metric_fns.iter().map(|(_, f)| Cell::Number(report.and_then(f))));
+        cells
+    };
+    let mut columns = vec!["configuration", "episodes"];
+    columns.extend(MEASURES.iter().map(|m| m.name));
+    columns.extend(metric_fns.iter().map(|(n, _)| *n));
+    let mut rows = vec![row("perfect perception".into(), &outcomes.reference, None)];
+    for ((c, episodes), report) in
+        study.configurations.iter().zip(&outcomes.per_configuration).zip(reports)
+    {
+        rows.push(row(c.name(), episodes, Some(report)));
+    }
+    let by_configuration = Table { name: "closed_loop", columns, rows };
+
+    let corr = correlations(reports, outcomes, seed);
+    let mut rank_rows = Vec::new();
+    for (mi, (metric, _)) in metric_fns.iter().enumerate() {
+        for (oi, m) in MEASURES.iter().enumerate() {
+            let mut cells = vec![Cell::Text((*metric).into()), Cell::Text(m.name.into())];
+            for k in 0..2 {
+                let iv = interval(corr.all[mi][oi][k], corr.resampled.iter().map(|r| r[mi][oi][k]));
+                cells.extend([
+                    Cell::Number(iv.estimate),
+                    Cell::Number(iv.low),
+                    Cell::Number(iv.high),
+                ]);
+            }
+            rank_rows.push(cells);
+        }
+    }
+    let ranks = Table {
+        name: "closed_loop_ranks",
+        columns: vec![
+            "metric",
+            "outcome",
+            "kendall",
+            "kendall_low",
+            "kendall_high",
+            "spearman",
+            "spearman_low",
+            "spearman_high",
+        ],
+        rows: rank_rows,
+    };
+
+    // SDE-APD (index 0) against IoU-AP (index 2).
+    let difference =
+        |a: [Option<f64>; 2], b: [Option<f64>; 2], k: usize| a[k].zip(b[k]).map(|(a, b)| a - b);
+    let mut versus_rows = Vec::new();
+    for (oi, m) in MEASURES.iter().enumerate() {
+        for (k, measure) in ["kendall", "spearman"].iter().enumerate() {
+            let estimate = difference(corr.all[0][oi], corr.all[2][oi], k);
+            let resampled: Vec<Option<f64>> =
+                corr.resampled.iter().map(|r| difference(r[0][oi], r[2][oi], k)).collect();
+            let undefined = resampled.iter().filter(|d| d.is_none()).count();
+            let iv = interval(estimate, resampled.into_iter());
+            // An outcome too rare to rank by in more than 5% of the resamples supports no claim.
+            let verdict = match (iv.low, iv.high) {
+                _ if undefined * 20 > RESAMPLES => "no claim (too few events)",
+                (Some(low), _) if low > 0.0 => "SDE-APD ranks better",
+                (_, Some(high)) if high < 0.0 => "IoU-AP ranks better",
+                _ => "no claim (the interval includes 0)",
+            };
+            versus_rows.push(vec![
+                Cell::Text(m.name.into()),
+                Cell::Text((*measure).into()),
+                Cell::Number(iv.estimate),
+                Cell::Number(iv.low),
+                Cell::Number(iv.high),
+                Cell::Text(verdict.into()),
+            ]);
+        }
+    }
+    let versus = Table {
+        name: "closed_loop_sde_vs_iou",
+        columns: vec!["outcome", "correlation", "difference", "low", "high", "verdict"],
+        rows: versus_rows,
+    };
+    vec![by_configuration, ranks, versus]
+}
