@@ -192,6 +192,12 @@ fn malformed_expectations_are_errors_naming_their_line() {
             "high",
             "expect[0]: invalid type: string \"high\", expected",
         ),
+        (
+            "min = 0.3",
+            "min = 0.3\nclass = \"vehicle\"",
+            "class",
+            "expect[0].class: sde_mean has no per-class values",
+        ),
     ];
     for (from, to, needle, message) in cases {
         let (dir, file) = scenario_with("check-malformed", &HOLDS.replacen(from, to, 1));
@@ -254,6 +260,35 @@ fn a_baseline_reports_what_moved() {
         egolab(&dir, &["check", file.to_str().unwrap(), "--baseline", base.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2));
     assert!(text(&out).1.contains("format: expected \"egolab.check/1\""), "{:?}", text(&out));
+}
+
+#[test]
+fn a_class_of_its_own_is_the_whole_when_every_item_is_of_it() {
+    // fig1 holds vehicles only: the vehicles' IoU-AP is the IoU-AP over all items.
+    let one = |name: &str, class: &str| {
+        format!(
+            "[[expect]]\nname = \"{name}\"\nmetric = \"iou_ap\"\n{class}detector = {{ preset = \"pvrcnn-like\" }}\nmin = 0\n\n"
+        )
+    };
+    let expect = [
+        one("all", ""),
+        one("vehicles", "class = \"vehicle\"\n"),
+        one("cyclists", "class = \"cyclist\"\n"),
+    ]
+    .concat();
+    let (dir, file) = scenario_with("check-class", &expect);
+    let out_file = dir.join("out.json");
+    let out = egolab(&dir, &["check", file.to_str().unwrap(), "--out", out_file.to_str().unwrap()]);
+    // No cyclist: undefined over zero cases, insufficient evidence.
+    assert_eq!(out.status.code(), Some(1), "{:?}", text(&out));
+    let results: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&out_file).unwrap()).unwrap();
+    let e = &results["scenarios"][0]["expectations"];
+    assert_eq!(e[0]["value"], e[1]["value"], "{e}");
+    assert_eq!(e[0]["cases"], e[1]["cases"], "{e}");
+    assert!(e[0]["value"].as_f64().is_some(), "{e}");
+    assert_eq!(e[2]["status"], "insufficient evidence", "{e}");
+    assert_eq!(e[2]["cases"], 0, "{e}");
 }
 
 #[test]

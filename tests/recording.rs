@@ -108,10 +108,12 @@ fn a_closed_loop_recording_shows_the_planners_intent() {
         Command::new(python()).args(["-c", READER]).arg(dir.join("o/run.mcap")).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    // A decision per perception frame: every 0.1 s from 0 to 10 s.
+    // A decision every 0.1 s to the run's end (10 s of frames plus the 10 s evaluation
+    // horizon: the ego drives on), 201; the scored frames stop at 10 s, 101.
     let planner = &report["topics"]["/planner"];
     assert_eq!(planner["schema"], "egolab.PlannerIntent", "{report}");
-    assert_eq!(planner["count"], 101, "{report}");
+    assert_eq!(planner["count"], 201, "{report}");
+    assert_eq!(report["topics"]["/scene"]["count"], 101, "{report}");
     assert_eq!(planner["monotonic"], true);
     let ids: Vec<&str> =
         report["first_scene"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();

@@ -322,6 +322,7 @@ impl Evaluation {
                             sde_apd: sde.apd,
                             iou_ap: iou.ap,
                             iou_apd: iou.apd,
+                            n_ground_truth: acc.sde.n_ground_truth(),
                         },
                     )
                 })

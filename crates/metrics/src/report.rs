@@ -40,6 +40,8 @@ pub struct ClassAp {
     pub iou_ap: Option<f64>,
     /// IoU-APD.
     pub iou_apd: Option<f64>,
+    /// Ground truths of the class.
+    pub n_ground_truth: u64,
 }
 
 /// Collision counts and CDA at one time.

@@ -62,6 +62,9 @@ pub struct Planner {
     /// Added to half the ego's width on each side of its path, metres (default 0.2).
     #[serde(default = "default_path_margin")]
     pub path_margin: f64,
+    /// The farthest it nudges from its lane's centre around a shape beside its path, metres
+    /// (default: as far as the lane leaves room; 0 keeps the centre and only brakes).
+    pub max_nudge: Option<f64>,
     /// How far ahead along the route shapes are considered, metres (default 60).
     #[serde(default = "default_lookahead")]
     pub lookahead: f64,
@@ -86,6 +89,7 @@ impl Default for Planner {
             idm: Idm::default(),
             latency: default_latency(),
             path_margin: default_path_margin(),
+            max_nudge: None,
             lookahead: default_lookahead(),
             emergency_ttc: default_emergency_ttc(),
             emergency_decel: default_emergency_decel(),

@@ -140,6 +140,9 @@ pub struct Expectation {
     pub at: f64,
     /// A distance bucket `[min, max]` in metres (read as `[min, max)`): one of [`BUCKETS`].
     pub bucket: Option<[f64; 2]>,
+    /// A class (`vehicle`, `cyclist`, `pedestrian`): SDE-AP, SDE-APD, IoU-AP or IoU-APD of
+    /// that class's items alone, at t = 0.
+    pub class: Option<String>,
     /// The configuration whose metric it is (default: the scenario's perception model, which
     /// must then be a detector).
     pub detector: Option<Subject>,

@@ -69,6 +69,9 @@ fn planner(check: &mut Check, at: &str, planner: &crate::Planner) {
     idm(check, &format!("{at}.idm"), &planner.idm);
     check.non_negative(&format!("{at}.latency"), planner.latency);
     check.non_negative(&format!("{at}.path_margin"), planner.path_margin);
+    if let Some(nudge) = planner.max_nudge {
+        check.non_negative(&format!("{at}.max_nudge"), nudge);
+    }
     check.positive(&format!("{at}.lookahead"), planner.lookahead);
     check.positive(&format!("{at}.emergency_ttc"), planner.emergency_ttc);
     check.positive(&format!("{at}.emergency_decel"), planner.emergency_decel);
@@ -138,6 +141,27 @@ pub(crate) fn expectations(scenario: &Scenario, expect: &[Expectation]) -> Vec<F
                 ),
             ),
             _ => {}
+        }
+        if let Some(class) = &e.class {
+            if !["sde_ap", "sde_apd", "iou_ap", "iou_apd"].contains(&e.metric.as_str()) {
+                check.fail(
+                    format!("{at}.class"),
+                    format!(
+                        "{} has no per-class values (sde_ap, sde_apd, iou_ap and iou_apd do)",
+                        e.metric
+                    ),
+                );
+            } else if e.at != 0.0 || e.bucket.is_some() {
+                check.fail(
+                    format!("{at}.class"),
+                    "per-class values are at t = 0 over all distances",
+                );
+            } else if !["vehicle", "cyclist", "pedestrian"].contains(&class.as_str()) {
+                check.fail(
+                    format!("{at}.class"),
+                    format!("unknown class {class:?}: use vehicle, cyclist or pedestrian"),
+                );
+            }
         }
         if e.detector.is_none()
             && !matches!(scenario.perception.model, PerceptionModel::Detector(_))

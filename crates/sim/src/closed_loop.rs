@@ -76,29 +76,78 @@ pub struct Intent {
     pub emergency: bool,
 }
 
-/// The nearest part of `shape` in the band `half_width` either side of `path`, between
-/// `from` and `from + lookahead` along it: its arc length. Edges are walked in pieces of at
-/// most 0.25 m, so a shape that spans the band without a vertex in it is found.
+/// A band along a path: `half_width` either side of the offset `centre`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Band {
+    /// Offset of its middle from the path, metres (left positive).
+    pub centre: f64,
+    /// Metres.
+    pub half_width: f64,
+}
+
+/// `shape`'s boundary as points at most 0.25 m apart, projected on `path`: a shape that
+/// spans a band without a vertex in it is still seen in it.
+fn boundary_projections(path: &Path, shape: &[Vec2]) -> Vec<crate::road::Projection> {
+    let mut out = Vec::new();
+    for (idx, &a) in shape.iter().enumerate() {
+        let b = shape[(idx + 1) % shape.len()];
+        let pieces = ((b - a).length() / 0.25).ceil().max(1.0) as usize;
+        out.extend((0..pieces).map(|k| path.project(a + (b - a) * (k as f64 / pieces as f64))));
+    }
+    out
+}
+
+/// The nearest part of `shape` in `band` of `path` between `from` and `from + lookahead`
+/// along it: its arc length.
 pub fn first_in_band(
     path: &Path,
     shape: &[Vec2],
     from: f64,
     lookahead: f64,
+    band: Band,
+) -> Option<f64> {
+    boundary_projections(path, shape)
+        .into_iter()
+        .filter(|p| {
+            (p.offset - band.centre).abs() <= band.half_width
+                && p.s >= from
+                && p.s <= from + lookahead
+        })
+        .map(|p| p.s)
+        .min_by(f64::total_cmp)
+}
+
+/// The offset within `room` (either side of the path) nearest the path that keeps a band of
+/// `half_width` clear of every shape beside the path between `from` and `to` along it;
+/// `None` when no offset does (a shape across the lane: brake instead).
+fn clear_offset(
+    path: &Path,
+    shapes: &[&[Vec2]],
+    (from, to): (f64, f64),
+    room: f64,
     half_width: f64,
 ) -> Option<f64> {
-    let mut nearest: Option<f64> = None;
-    for (idx, &a) in shape.iter().enumerate() {
-        let b = shape[(idx + 1) % shape.len()];
-        let pieces = ((b - a).length() / 0.25).ceil().max(1.0) as usize;
-        for k in 0..pieces {
-            let p = a + (b - a) * (k as f64 / pieces as f64);
-            let proj = path.project(p);
-            if proj.offset.abs() <= half_width && proj.s >= from && proj.s <= from + lookahead {
-                nearest = Some(nearest.map_or(proj.s, |n: f64| n.min(proj.s)));
-            }
+    // 5 cm beyond the band, so that the band itself is then free of the shape.
+    let clear = half_width + 0.05;
+    let (mut lo, mut hi) = (-room, room);
+    for shape in shapes {
+        let near: Vec<f64> = boundary_projections(path, shape)
+            .into_iter()
+            .filter(|p| p.s >= from && p.s <= to)
+            .map(|p| p.offset)
+            .collect();
+        let Some(min) = near.iter().copied().min_by(f64::total_cmp) else { continue };
+        let max = near.iter().copied().max_by(f64::total_cmp).expect("not empty");
+        if max < -room - half_width || min > room + half_width {
+            continue;
+        }
+        if min + max < 0.0 {
+            lo = lo.max(max + clear);
+        } else {
+            hi = hi.min(min - clear);
         }
     }
-    nearest
+    (lo <= hi).then(|| 0.0_f64.clamp(lo, hi))
 }
 
 fn centroid(shape: &[Vec2]) -> Vec2 {
@@ -128,6 +177,8 @@ pub struct EgoPlanner<'a> {
     front: f64,
     period: f64,
     last: Vec<(usize, f64, f64)>,
+    /// The lateral offset last commanded.
+    offset: f64,
 }
 
 impl<'a> EgoPlanner<'a> {
@@ -149,14 +200,30 @@ impl<'a> EgoPlanner<'a> {
             front,
             period,
             last: Vec::new(),
+            offset: 0.0,
         }
     }
 
     /// Decide at time `t` on `perceived`, and command `ego` `latency` later.
     pub fn decide(&mut self, t: f64, ego: &mut Follow, perceived: &[Perceived]) -> Intent {
-        let path = ego.route().path();
         let state = ego.state(t);
         let front_s = state.s + ego.axle_to_centre() + self.front;
+        // Nudge within the lane around shapes beside the path; where none fits, stay and brake.
+        let offset = {
+            let body = self.half_width - self.planner.path_margin;
+            let lane_room = (ego.route().width_at(front_s) / 2.0 - body).max(0.0);
+            let room = self.planner.max_nudge.map_or(lane_room, |n| n.min(lane_room));
+            let shapes: Vec<&[Vec2]> = perceived.iter().map(|p| &p.shape[..]).collect();
+            let reach = (front_s - 2.0 * self.front, front_s + self.planner.lookahead);
+            clear_offset(ego.route().path(), &shapes, reach, room, self.half_width).unwrap_or(0.0)
+        };
+        if (offset - self.offset).abs() > 0.05 {
+            let at = t + self.planner.latency;
+            ego.nudge(at, offset, &self.limits).expect("a rest-to-rest nudge always exists");
+            self.offset = offset;
+        }
+        let path = ego.route().path();
+        let band = Band { centre: self.offset, half_width: self.half_width };
         let mut leader: Option<(f64, f64)> = None;
         let mut seen = Vec::new();
         for p in perceived {
@@ -170,8 +237,7 @@ impl<'a> EgoPlanner<'a> {
             if let Some(user) = p.user {
                 seen.push((user, s_centre, t));
             }
-            let Some(s) =
-                first_in_band(path, &p.shape, front_s, self.planner.lookahead, self.half_width)
+            let Some(s) = first_in_band(path, &p.shape, front_s, self.planner.lookahead, band)
             else {
                 continue;
             };
@@ -362,6 +428,7 @@ pub fn outcomes(
         max_jerk = max_jerk.max(state.j.abs());
         let Some(ego_pose) = poses[0] else { continue };
         let front_s = state.s + ego.axle_to_centre() + front;
+        let band = Band { centre: ego.offset(t), half_width };
         let ego_shape = world(outlines[0], ego_pose);
         let mut nearest_in_path: Option<(f64, usize)> = None;
         for (user, pose) in poses.iter().enumerate().skip(1) {
@@ -372,7 +439,7 @@ pub fn outcomes(
             let shape = world(outlines[user], pose);
             let d = polygon_distance(&ego_shape, &shape);
             min_distance = Some(min_distance.map_or(d, |m| m.min(d)));
-            if let Some(s) = first_in_band(path, &shape, front_s, planner.lookahead, half_width) {
+            if let Some(s) = first_in_band(path, &shape, front_s, planner.lookahead, band) {
                 let gap = s - front_s;
                 if nearest_in_path.is_none_or(|(g, _)| gap < g) {
                     nearest_in_path = Some((gap, user));
@@ -433,6 +500,8 @@ mod tests {
         assert!((a - -30.1512).abs() < 1e-3, "{a}");
     }
 
+    const BAND: Band = Band { centre: 0.0, half_width: 1.0 };
+
     #[test]
     fn a_shape_is_in_the_band_where_any_part_of_it_is() {
         let text = "[road]\nlanes = [{ id = \"a\", start = { x = 0, y = 0 }, width = 3.5, segments = [{ line = 100 }] }]\n[ego]\nvehicle = { type = \"sedan\" }\ndrive = { route = [\"a\"], speed = 1 }\n";
@@ -452,12 +521,12 @@ mod tests {
             ]
         };
         // A 2 m square from x = 20 whose near edge is 0.5 m left of the line: in a 1 m band.
-        assert_eq!(first_in_band(path, &square(20.0, 0.5), 0.0, 60.0, 1.0), Some(20.0));
+        assert_eq!(first_in_band(path, &square(20.0, 0.5), 0.0, 60.0, BAND), Some(20.0));
         // Its near edge 1.5 m left: out.
-        assert_eq!(first_in_band(path, &square(20.0, 1.5), 0.0, 60.0, 1.0), None);
+        assert_eq!(first_in_band(path, &square(20.0, 1.5), 0.0, 60.0, BAND), None);
         // Behind the front, or beyond the lookahead: out.
-        assert_eq!(first_in_band(path, &square(20.0, 0.5), 25.0, 60.0, 1.0), None);
-        assert_eq!(first_in_band(path, &square(20.0, 0.5), 0.0, 10.0, 1.0), None);
+        assert_eq!(first_in_band(path, &square(20.0, 0.5), 25.0, 60.0, BAND), None);
+        assert_eq!(first_in_band(path, &square(20.0, 0.5), 0.0, 10.0, BAND), None);
         // A long thin shape across the band, no vertex in it: found on its edge at x = 30.
         let across = vec![
             Vec2::new(30.0, -5.0),
@@ -465,6 +534,34 @@ mod tests {
             Vec2::new(30.2, 5.0),
             Vec2::new(30.0, 5.0),
         ];
-        assert_eq!(first_in_band(path, &across, 0.0, 60.0, 1.0), Some(30.0));
+        assert_eq!(first_in_band(path, &across, 0.0, 60.0, BAND), Some(30.0));
+    }
+
+    #[test]
+    fn the_planner_nudges_to_the_offset_nearest_the_centre_that_clears_every_shape() {
+        let text = "[road]\nlanes = [{ id = \"a\", start = { x = 0, y = 0 }, width = 3.5, segments = [{ line = 100 }] }]\n[ego]\nvehicle = { type = \"sedan\" }\ndrive = { route = [\"a\"], speed = 1 }\n";
+        let file = egolab_scenario::ScenarioFile::from_source(egolab_scenario::Source::new(
+            "t.toml", text,
+        ))
+        .unwrap();
+        let map = RoadMap::new(&file.resolve(egolab_scenario::Draw::Lower).unwrap().road);
+        let path = map.lane("a").unwrap();
+        let rect = |y0: f64, y1: f64| {
+            vec![Vec2::new(20.0, y0), Vec2::new(25.0, y0), Vec2::new(25.0, y1), Vec2::new(20.0, y1)]
+        };
+        // A shape on the right reaching to y = -0.6, a band of half-width 1: the ego must be at
+        // least at -0.6 + 1 + 0.05 = 0.45, within a room of 0.8.
+        let right = rect(-3.0, -0.6);
+        let offset = clear_offset(path, &[&right], (0.0, 60.0), 0.8, 1.0).unwrap();
+        assert!((offset - 0.45).abs() < 1e-9, "{offset}");
+        // With a shape on the left from y = 1.3 too: at most 1.3 - 1.05 = 0.25: no offset fits.
+        let left = rect(1.3, 3.0);
+        assert_eq!(clear_offset(path, &[&right, &left], (0.0, 60.0), 0.8, 1.0), None);
+        // A shape far to the side, or out of reach along the path, leaves the centre.
+        let far = rect(-5.0, -3.0);
+        assert_eq!(clear_offset(path, &[&far], (0.0, 60.0), 0.8, 1.0), Some(0.0));
+        assert_eq!(clear_offset(path, &[&right], (30.0, 60.0), 0.8, 1.0), Some(0.0));
+        // No room to nudge: none.
+        assert_eq!(clear_offset(path, &[&right], (0.0, 60.0), 0.0, 1.0), None);
     }
 }

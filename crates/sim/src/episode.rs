@@ -48,7 +48,8 @@ pub struct ClosedLoop {
     pub planner: Planner,
     /// Steps between perception frames.
     pub perception_every: u64,
-    /// The last step with a perception frame.
+    /// The last step the planner perceives at: the run's last (it drives to the end, past the
+    /// frames that are scored).
     pub until_step: u64,
     /// The ego's top speed and limits.
     pub ego: (f64, Limits),
@@ -173,7 +174,13 @@ impl Episode {
             rays: (std::f64::consts::TAU / lidar.resolution).round() as usize,
             every_steps: whole_multiple(1.0 / lidar.rate, timing.dt)
                 .expect("checked by the reader"),
-            until_step: (timing.duration / timing.dt + 1e-9).floor() as u64,
+            // Open loop scans only while frames are taken (the evaluation horizon provides
+            // future poses); in closed loop the ego drives on its scans to the end.
+            until_step: if closed {
+                steps
+            } else {
+                (timing.duration / timing.dt + 1e-9).floor() as u64
+            },
             range_noise: lidar.range_noise,
             range_noise_per_m: lidar.range_noise_per_m,
             dropout: lidar.dropout,
@@ -198,7 +205,7 @@ impl Episode {
             ClosedLoop {
                 planner: scenario.ego.planner,
                 perception_every: frame_steps,
-                until_step: (timing.duration / timing.dt + 1e-9).floor() as u64,
+                until_step: steps,
                 ego: (top(&scenario.ego.drive), scenario.ego.drive.limits),
                 followers: scenario
                     .objects

@@ -5,7 +5,8 @@
 //! - An expectation's value comes from the same numbers as the study report: the
 //!   configuration's `egolab.metrics/1` aggregate and the study's Table 2 buckets, over the
 //!   file's episodes and seed.
-//! - The cases behind a value: ground truths for SDE-AP, SDE-APD, IoU-AP and IoU-APD; known
+//! - The cases behind a value: ground truths for SDE-AP, SDE-APD, IoU-AP and IoU-APD (of the
+//!   class, with `class`); known
 //!   pairs at t = 0 in the bucket for a bucketed AP and for Table 2; collision cases
 //!   (TP + FP + FN) at t for CDA, mIoU, mSDE and the counts; the TP (or FP and FN) cases of
 //!   all times for Table 1; known pairs at t = 0 for the SDE composition. With `than`, the
@@ -200,6 +201,9 @@ fn describe(e: &Expectation, subject: &Configuration) -> String {
     if let Some([lo, hi]) = e.bucket {
         s.push_str(&format!(" in [{lo}, {hi}) m"));
     }
+    if let Some(class) = &e.class {
+        s.push_str(&format!(" of {class}s"));
+    }
     s.push_str(&format!(" of {}", subject.name()));
     if let Some(than) = &e.than {
         s.push_str(&format!(" minus {}", configuration(than).name()));
@@ -242,6 +246,17 @@ impl Scored<'_> {
         });
         let s = &r.sde_summary;
         let pairs = s.n as u64;
+        if let Some(class) = &e.class {
+            let of = r.by_class.as_ref().and_then(|classes| classes.get(class));
+            let value = of.and_then(|c| match e.metric.as_str() {
+                "sde_ap" => c.sde_ap,
+                "sde_apd" => c.sde_apd,
+                "iou_ap" => c.iou_ap,
+                "iou_apd" => c.iou_apd,
+                other => unreachable!("the reader refuses a class for {other}"),
+            });
+            return (value, of.map_or(0, |c| c.n_ground_truth));
+        }
         if let Some(bucket) = e.bucket {
             let b = BUCKETS.iter().position(|x| *x == bucket).expect("the reader checked it");
             let (sum, count) = self.buckets[b];
@@ -298,6 +313,7 @@ mod tests {
             metric: metric.to_owned(),
             at: 0.0,
             bucket,
+            class: None,
             detector: None,
             than: None,
             min: Some(0.0),

@@ -48,13 +48,14 @@ fn fig1() -> ScenarioFile {
 fn a_protruding_box_brakes_for_nothing_and_the_follower_runs_into_the_ego() {
     let out = run(&fig1(), RunOptions::default()).unwrap();
     let o = &out.outcomes[0];
-    // The annotated box reaches into the ego's path, the true outline does not: every hard
-    // braking is for nothing, and the ego stops short of the parked car (its centre is 70 m
-    // ahead of the ego's start, s = 110 against 40).
+    // The annotated box reaches into the ego's path further than the lane leaves room to
+    // nudge, the true outline does not: every hard braking is for nothing, and the ego stops
+    // before its centre passes the parked car's front end (70 m ahead of the ego's start,
+    // s = 110 against 40, plus half the car's 4.6 m).
     assert!(!o.hard_braking.is_empty(), "{o:?}");
     assert_eq!(o.phantom_braking(), o.hard_braking.len(), "{o:?}");
     assert!(o.hard_braking[0].peak > 4.0, "{o:?}");
-    assert!(o.progress < 70.0, "{o:?}");
+    assert!(o.progress < 72.3, "{o:?}");
     // The follower reacts 1.5 s late: it hits the stopped ego from behind.
     let hit = o.collisions.iter().find(|c| out.actor_ids[c.other] == "follower");
     assert!(hit.is_some_and(|c| c.relative_speed > 0.5), "{:?}", o.collisions);

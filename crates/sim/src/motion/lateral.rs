@@ -78,6 +78,49 @@ impl LateralPlan {
         Ok(plan)
     }
 
+    /// Closed loop: from `at` on (no earlier than the last change's start), move to offset
+    /// `to` from the state there, within the lateral `limits` (widened to a state that already
+    /// exceeds them), and stay.
+    pub fn command(&mut self, at: f64, to: f64, limits: &Limits) -> Result<(), Invalid> {
+        let (p, v, a) = self.state(at);
+        let mut input = InputParameter::new(None);
+        input.current_position[0] = p;
+        input.current_velocity[0] = v;
+        input.current_acceleration[0] = a;
+        input.target_position[0] = to;
+        input.max_velocity[0] = limits.lateral_velocity.max(v.abs());
+        input.max_acceleration[0] = limits.lateral_acceleration.max(a.abs());
+        input.max_jerk[0] = limits.lateral_jerk;
+        let mut trajectory = Trajectory::new(None);
+        Ruckig::<1, ThrowErrorHandler>::new(None, 0.01)
+            .calculate(&input, &mut trajectory)
+            .map_err(|err| Invalid::new("ego.planner", format!("no jerk-limited nudge ({err})")))?;
+        let start = self.changes.last().map_or(at, |(start, _)| start.max(at));
+        self.changes.push((start, trajectory));
+        Ok(())
+    }
+
+    /// The offset, its rate and its acceleration at time `t`.
+    pub fn state(&self, t: f64) -> (f64, f64, f64) {
+        let idx = self.changes.partition_point(|(start, _)| *start <= t);
+        if idx == 0 {
+            return (self.initial, 0.0, 0.0);
+        }
+        let (start, trajectory) = &self.changes[idx - 1];
+        let mut p = DataArrayOrVec::Stack([0.0]);
+        let mut v = DataArrayOrVec::Stack([0.0]);
+        let mut a = DataArrayOrVec::Stack([0.0]);
+        trajectory.at_time(
+            t - start,
+            &mut Some(&mut p),
+            &mut Some(&mut v),
+            &mut Some(&mut a),
+            &mut None,
+            &mut None,
+        );
+        (p[0], v[0], a[0])
+    }
+
     /// The offset and its rate at time `t`.
     pub fn at(&self, t: f64) -> (f64, f64) {
         let idx = self.changes.partition_point(|(start, _)| *start <= t);

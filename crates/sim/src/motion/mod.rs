@@ -132,6 +132,21 @@ impl Follow {
         self.axle_to_centre
     }
 
+    /// The lateral offset from the route's reference line at `t`, metres (left positive).
+    pub fn offset(&self, t: f64) -> f64 {
+        self.lateral.at(t).0
+    }
+
+    /// Closed loop: from `at` on, move to lateral offset `to` (see [`LateralPlan::command`]).
+    pub fn nudge(
+        &mut self,
+        at: f64,
+        to: f64,
+        limits: &egolab_scenario::Limits,
+    ) -> Result<(), Invalid> {
+        self.lateral.command(at, to, limits)
+    }
+
     /// Closed loop: the speed plan from `at` on is a command to reach `speed` (see
     /// [`SpeedPlan::command`]).
     pub fn command(
