@@ -502,15 +502,17 @@ mod tests {
 
     const BAND: Band = Band { centre: 0.0, half_width: 1.0 };
 
+    /// One straight lane `a` along +x from the origin, 100 m long, 3.5 m wide.
+    fn straight_lane() -> RoadMap {
+        let text = "[road]\nlanes = [{ id = \"a\", start = { x = 0, y = 0 }, width = 3.5, segments = [{ line = 100 }] }]\n[ego]\nvehicle = { type = \"sedan\" }\ndrive = { route = [\"a\"], speed = 1 }\n";
+        let source = egolab_scenario::Source::new("t.toml", text);
+        let file = egolab_scenario::ScenarioFile::from_source(source).unwrap();
+        RoadMap::new(&file.resolve(egolab_scenario::Draw::Lower).unwrap().road)
+    }
+
     #[test]
     fn a_shape_is_in_the_band_where_any_part_of_it_is() {
-        let text = "[road]\nlanes = [{ id = \"a\", start = { x = 0, y = 0 }, width = 3.5, segments = [{ line = 100 }] }]\n[ego]\nvehicle = { type = \"sedan\" }\ndrive = { route = [\"a\"], speed = 1 }\n";
-        let file = egolab_scenario::ScenarioFile::from_source(egolab_scenario::Source::new(
-            "t.toml", text,
-        ))
-        .unwrap();
-        let scenario = file.resolve(egolab_scenario::Draw::Lower).unwrap();
-        let map = RoadMap::new(&scenario.road);
+        let map = straight_lane();
         let path = map.lane("a").unwrap();
         let square = |x: f64, y: f64| {
             vec![
@@ -539,12 +541,7 @@ mod tests {
 
     #[test]
     fn the_planner_nudges_to_the_offset_nearest_the_centre_that_clears_every_shape() {
-        let text = "[road]\nlanes = [{ id = \"a\", start = { x = 0, y = 0 }, width = 3.5, segments = [{ line = 100 }] }]\n[ego]\nvehicle = { type = \"sedan\" }\ndrive = { route = [\"a\"], speed = 1 }\n";
-        let file = egolab_scenario::ScenarioFile::from_source(egolab_scenario::Source::new(
-            "t.toml", text,
-        ))
-        .unwrap();
-        let map = RoadMap::new(&file.resolve(egolab_scenario::Draw::Lower).unwrap().road);
+        let map = straight_lane();
         let path = map.lane("a").unwrap();
         let rect = |y0: f64, y1: f64| {
             vec![Vec2::new(20.0, y0), Vec2::new(25.0, y0), Vec2::new(25.0, y1), Vec2::new(20.0, y1)]

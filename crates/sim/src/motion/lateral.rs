@@ -123,21 +123,7 @@ impl LateralPlan {
 
     /// The offset and its rate at time `t`.
     pub fn at(&self, t: f64) -> (f64, f64) {
-        let idx = self.changes.partition_point(|(start, _)| *start <= t);
-        if idx == 0 {
-            return (self.initial, 0.0);
-        }
-        let (start, trajectory) = &self.changes[idx - 1];
-        let mut p = DataArrayOrVec::Stack([0.0]);
-        let mut v = DataArrayOrVec::Stack([0.0]);
-        trajectory.at_time(
-            t - start,
-            &mut Some(&mut p),
-            &mut Some(&mut v),
-            &mut None,
-            &mut None,
-            &mut None,
-        );
-        (p[0], v[0])
+        let (offset, rate, _) = self.state(t);
+        (offset, rate)
     }
 }
