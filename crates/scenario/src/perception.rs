@@ -188,6 +188,8 @@ pub struct StarNoise {
     pub correlation: f64,
     /// Mean outward offset of every radius, metres (default 0): a StarPoly network learns to
     /// cover the aggregated points, which lie outside the true outline by the lidar's noise.
+    /// Negative: a shape inside the outline, as an under-segmenting network makes (radii stay
+    /// at least 2 cm).
     #[serde(default)]
     pub bias: f64,
 }

@@ -514,7 +514,6 @@ pub(crate) fn detector(params: &DetectorParams) -> Vec<FieldProblem> {
         ("score.error_weight", params.score.error_weight),
         ("starpoly.visible_sd", params.starpoly.visible_sd),
         ("starpoly.occluded_sd", params.starpoly.occluded_sd),
-        ("starpoly.bias", params.starpoly.bias),
     ] {
         check.non_negative(field, value);
     }

@@ -119,13 +119,13 @@ mod study {
         assert_eq!(closed.per_configuration[0], own.outcomes);
         assert_eq!(closed.reference, perfect_perception_outcomes(&file, Some(2)).unwrap());
         assert_eq!(closed.per_configuration[1].len(), 2);
-        // Its tables: a row per configuration and the reference; 4 metrics x 6 outcomes;
-        // 6 outcomes x 2 correlations.
+        // Its tables: a row per configuration and the reference; 4 metrics x 7 outcomes;
+        // 7 outcomes x 2 correlations.
         let tables = Tables::of(&done);
         let rows = |name: &str| tables.tables.iter().find(|t| t.name == name).unwrap().rows.len();
         assert_eq!(rows("closed_loop"), 3);
-        assert_eq!(rows("closed_loop_ranks"), 24);
-        assert_eq!(rows("closed_loop_sde_vs_iou"), 12);
+        assert_eq!(rows("closed_loop_ranks"), 28);
+        assert_eq!(rows("closed_loop_sde_vs_iou"), 14);
         let report = render(&done, &tables).unwrap();
         let md = report.iter().find(|f| f.name == "report.md").unwrap();
         assert!(String::from_utf8_lossy(&md.bytes).contains("## Closed loop"));
@@ -151,4 +151,53 @@ mod study {
         };
         assert_eq!(bytes(1), bytes(2));
     }
+}
+
+/// A van parked with its side 0.75 m into the ego's 3.5 m lane: the ego passes by nudging left.
+/// Perceived as a StarPoly 0.25 m inside its outline all round (an under-segmenting network:
+/// preset `shrunk`), the van seems to leave more room than it does.
+const SIDE_CLIP: &str = r#"# A van parked into the street, perceived too small.
+name = "side-clip"
+seed = 3
+mode = "closed-loop"
+timing = { duration = 10.0 }
+[road]
+lanes = [
+  { id = "street", start = { x = 0, y = 0 }, width = 3.5, segments = [{ line = 400 }] },
+  { id = "parking", start = { x = 0, y = -2.95 }, width = 2.4, segments = [{ line = 400 }] },
+]
+[ego]
+vehicle = { type = "sedan", length = 4.7, width = 1.9 }
+drive = { route = ["street"], s = 20.0, speed = 8.0 }
+planner = { path_margin = 0.1 }
+[perception]
+model.detector = { preset = "shrunk", shape = "starpoly" }
+[[objects]]
+id = "van"
+vehicle = { type = "van", length = 5.2, width = 2.0 }
+behaviour.parked = { lane = "parking", s = 70.0, offset = 1.0 }
+"#;
+
+#[test]
+fn an_under_sized_contour_clips_a_parked_car_that_perfect_perception_passes() {
+    let dir =
+        Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("side-clip-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("detectors")).unwrap();
+    std::fs::write(
+        dir.join("detectors/shrunk.toml"),
+        "description = \"A StarPoly 0.25 m inside the outline\"\n[starpoly]\nbias = -0.25\n",
+    )
+    .unwrap();
+    std::fs::write(dir.join("side-clip.toml"), SIDE_CLIP).unwrap();
+    let file = ScenarioFile::load(&dir.join("side-clip.toml")).unwrap();
+    let out = run(&file, RunOptions::default()).unwrap();
+    let shrunk = &out.outcomes[0];
+    let van = out.actor_ids.iter().position(|id| id == "van").unwrap();
+    // It nudges too little and scrapes the van's side as it passes.
+    assert!(shrunk.collisions.iter().any(|c| c.other == van), "{shrunk:?}");
+    // With the true outline it nudges far enough: 0.1 m margin plus the 5 cm beyond the band
+    // (0.15 m), never braking.
+    let perfect = &perfect_perception_outcomes(&file, None).unwrap()[0];
+    assert!(perfect.collisions.is_empty() && perfect.hard_braking.is_empty(), "{perfect:?}");
+    assert!(perfect.min_distance.is_some_and(|d| (d - 0.15).abs() < 0.01), "{perfect:?}");
 }

@@ -6,8 +6,10 @@
 //! # Choices
 //! - Rates are over episodes: the share of episodes with at least one collision, phantom
 //!   braking or hard braking; the excess collision rate counts only episodes that perfect
-//!   perception drives without a collision (scripted traffic can hit even a perfect driver); min TTC is the median over episodes of each episode's least
-//!   time to collision (episodes never closing on anything left out); progress the mean.
+//!   perception drives without a collision (scripted traffic can hit even a perfect driver);
+//!   each episode's least time to collision is summarised by its median and its nearest-rank
+//!   10th percentile over episodes (episodes never closing on anything left out); progress
+//!   by the mean.
 //! - "Agreement" of a metric with an outcome is its rank correlation across the detector
 //!   configurations, signed so that positive means "the better metric goes with the better
 //!   outcome" (negated for collision, phantom-braking and hard-braking rates).
@@ -98,7 +100,21 @@ fn share(
     (total > 0).then(|| with as f64 / total as f64)
 }
 
-const MEASURES: [Measure; 6] = [
+/// Each episode's least time to collision, counted `weights` times (episodes that never close
+/// on anything left out), sorted.
+fn min_ttcs(episodes: &[Outcomes], weights: &[u64]) -> Vec<f64> {
+    let mut values: Vec<f64> = episodes
+        .iter()
+        .zip(weights)
+        .flat_map(|(o, &w)| {
+            o.min_ttc.into_iter().flat_map(move |t| std::iter::repeat_n(t, w as usize))
+        })
+        .collect();
+    values.sort_by(f64::total_cmp);
+    values
+}
+
+const MEASURES: [Measure; 7] = [
     Measure {
         name: "collision_rate",
         higher_is_better: false,
@@ -123,15 +139,16 @@ const MEASURES: [Measure; 6] = [
     Measure {
         name: "min_ttc_median",
         higher_is_better: true,
+        of: |o, _, w| egolab_metrics::stats::median(&min_ttcs(o, w)),
+    },
+    Measure {
+        // The tail that matters: the nearest-rank 10th percentile.
+        name: "min_ttc_p10",
+        higher_is_better: true,
         of: |o, _, w| {
-            let values: Vec<f64> = o
-                .iter()
-                .zip(w)
-                .flat_map(|(o, &w)| {
-                    o.min_ttc.into_iter().flat_map(move |t| std::iter::repeat_n(t, w as usize))
-                })
-                .collect();
-            egolab_metrics::stats::median(&values)
+            let values = min_ttcs(o, w);
+            let rank = (0.1 * values.len() as f64).ceil() as usize;
+            values.get(rank.max(1) - 1).copied()
         },
     },
     Measure {
@@ -301,4 +318,51 @@ pub(crate) fn tables(
         rows: versus_rows,
     };
     vec![by_configuration, ranks, versus]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use egolab_sim::closed_loop::Collision;
+
+    fn episode(ttc: Option<f64>, collided: bool) -> Outcomes {
+        Outcomes {
+            collisions: if collided {
+                vec![Collision { t: 1.0, other: 1, relative_speed: 2.0 }]
+            } else {
+                Vec::new()
+            },
+            hard_braking: Vec::new(),
+            min_ttc: ttc,
+            min_distance: None,
+            progress: 10.0,
+            max_jerk: 0.0,
+        }
+    }
+
+    fn measure(name: &str) -> &'static Measure {
+        MEASURES.iter().find(|m| m.name == name).unwrap()
+    }
+
+    #[test]
+    fn measures_count_episodes_and_summarise_the_least_times_to_collision() {
+        // Ten episodes with least TTCs 1..=10 s; the configuration collides in episodes 0 and
+        // 1, perfect perception in episode 1 only.
+        let config: Vec<Outcomes> = (1..=10).map(|k| episode(Some(k as f64), k <= 2)).collect();
+        let reference: Vec<Outcomes> = (1..=10).map(|k| episode(None, k == 2)).collect();
+        let ones = vec![1; 10];
+        let of = |name: &str, w: &[u64]| (measure(name).of)(&config, &reference, w);
+        assert_eq!(of("collision_rate", &ones), Some(0.2));
+        assert_eq!(of("excess_collision_rate", &ones), Some(0.1));
+        assert_eq!(of("min_ttc_median", &ones), Some(5.5));
+        // Nearest rank: ceil(0.1 * 10) = 1st of the sorted values.
+        assert_eq!(of("min_ttc_p10", &ones), Some(1.0));
+        // Weights count episodes that many times: episode 9 (TTC 10 s) three times, the rest
+        // none: every measure is that episode's.
+        let mut w = vec![0; 10];
+        w[9] = 3;
+        assert_eq!(of("collision_rate", &w), Some(0.0));
+        assert_eq!(of("min_ttc_p10", &w), Some(10.0));
+        assert_eq!(of("progress_mean", &w), Some(10.0));
+    }
 }

@@ -290,8 +290,8 @@ fn closed_loop_section(s: &mut String, tables: &Tables) {
          (true outlines) as the reference: the ego's planner sees only the perceived shapes \
          (docs/scenario-format.md, \"Closed loop\"). Rates are shares of episodes with at least one \
          ego collision, phantom braking (hard braking with no true outline in the ego's path) or \
-         hard braking; `min_ttc_median` is the median of each episode's least time to collision, \
-         s; `progress_mean` the mean metres driven. Next to them, the configuration's open-loop \
+         hard braking; `min_ttc_median` and `min_ttc_p10` are the median and 10th percentile of each \
+         episode's least time to collision, s; `progress_mean` the mean metres driven. Next to them, the configuration's open-loop \
          metrics (`closed_loop.csv`).\n"
     );
     s.push_str(&md_table(tables.table("closed_loop"), |_| true));
