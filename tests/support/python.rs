@@ -13,6 +13,7 @@ const REQUIREMENTS: &[&str] = &[
     "mcap==1.6.0",
     "xmlschema==4.3.2",
     "elementpath==5.1.4",
+    "commonroad-io==2026.1",
 ];
 
 /// The venv's python, installing it once per build folder (and once per process).

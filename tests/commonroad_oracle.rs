@@ -1,0 +1,130 @@
+//! The CommonRoad reader against the official `commonroad-io` package (pinned in the test
+//! venv) on every recorded file of `../shared/real-scenarios`: the same time step, lanelets
+//! (ids, bound vertices, links), obstacles (ids, rectangles, every state's time step,
+//! position and orientation to 1e-9) and planning problems.
+
+use crate::support::{python::python, root};
+use egolab_commonroad::{Obstacle, read};
+use serde_json::Value;
+use std::path::PathBuf;
+use std::process::Command;
+
+/// The recorded files (`EGOLAB_REAL_SCENARIOS`, default `../shared/real-scenarios`); `None`
+/// (after saying so) when the folder is absent, a failure with `EGOLAB_REQUIRE_REAL=1`.
+fn real_scenarios() -> Option<Vec<PathBuf>> {
+    let dir = std::env::var_os("EGOLAB_REAL_SCENARIOS")
+        .map_or_else(|| root().join("../shared/real-scenarios"), PathBuf::from);
+    if !dir.is_dir() {
+        assert!(
+            std::env::var("EGOLAB_REQUIRE_REAL").as_deref() != Ok("1"),
+            "EGOLAB_REQUIRE_REAL=1 but {} is not a folder (set EGOLAB_REAL_SCENARIOS)",
+            dir.display()
+        );
+        eprintln!(
+            "skipping: no recorded scenarios at {} (set EGOLAB_REAL_SCENARIOS)",
+            dir.display()
+        );
+        return None;
+    }
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "xml"))
+        .collect();
+    files.sort();
+    assert!(!files.is_empty(), "no .xml files in {}", dir.display());
+    Some(files)
+}
+
+fn close(a: f64, b: &Value, what: &str) {
+    let b = b.as_f64().unwrap();
+    assert!((a - b).abs() <= 1e-9, "{what}: {a} != {b}");
+}
+
+fn same_obstacles(ours: &[Obstacle], theirs: &Value, what: &str) {
+    let theirs = theirs.as_array().unwrap();
+    assert_eq!(ours.len(), theirs.len(), "{what}: obstacle count");
+    for (o, t) in ours.iter().zip(theirs) {
+        let at = format!("{what} obstacle {}", o.id);
+        assert_eq!(o.id, t["id"].as_i64().unwrap(), "{at}");
+        close(o.length, &t["length"], &format!("{at} length"));
+        close(o.width, &t["width"], &format!("{at} width"));
+        let states: Vec<_> = std::iter::once(&o.initial_state).chain(&o.trajectory).collect();
+        let expected = t["states"].as_array().unwrap();
+        assert_eq!(states.len(), expected.len(), "{at}: states");
+        for (s, e) in states.iter().zip(expected) {
+            assert_eq!(s.time_step, e[0].as_i64().unwrap(), "{at}");
+            let at = format!("{at} step {}", s.time_step);
+            close(s.position.x, &e[1], &format!("{at} x"));
+            close(s.position.y, &e[2], &format!("{at} y"));
+            close(s.orientation, &e[3], &format!("{at} orientation"));
+        }
+    }
+}
+
+#[test]
+fn the_reader_agrees_with_commonroad_io_on_every_recorded_file() {
+    let Some(files) = real_scenarios() else { return };
+    let out = Command::new(python())
+        .arg(root().join("tests/oracles/commonroad_reference.py"))
+        .args(&files)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let reference: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let mut versions = Vec::new();
+    for file in &files {
+        let theirs = &reference[file.to_str().unwrap()];
+        let ours = read(file).unwrap();
+        let name = file.file_name().unwrap().to_string_lossy();
+        versions.push(ours.version);
+        close(ours.time_step_size, &theirs["dt"], &format!("{name} dt"));
+        let lanelets = theirs["lanelets"].as_array().unwrap();
+        assert_eq!(ours.lanelets.len(), lanelets.len(), "{name}: lanelets");
+        for l in &ours.lanelets {
+            let t = lanelets
+                .iter()
+                .find(|t| t["id"] == l.id)
+                .unwrap_or_else(|| panic!("{name}: lanelet {}", l.id));
+            for (side, bound) in [("left", &l.left_bound), ("right", &l.right_bound)] {
+                let expected = t[side].as_array().unwrap();
+                assert_eq!(bound.len(), expected.len(), "{name} lanelet {} {side}", l.id);
+                for (p, e) in bound.iter().zip(expected) {
+                    close(p.x, &e[0], &format!("{name} lanelet {} {side} x", l.id));
+                    close(p.y, &e[1], &format!("{name} lanelet {} {side} y", l.id));
+                }
+            }
+            let sorted = |v: &[i64]| {
+                let mut v = v.to_vec();
+                v.sort_unstable();
+                serde_json::json!(v)
+            };
+            assert_eq!(sorted(&l.predecessors), t["predecessors"], "{name} lanelet {}", l.id);
+            assert_eq!(sorted(&l.successors), t["successors"], "{name} lanelet {}", l.id);
+        }
+        same_obstacles(&ours.dynamic_obstacles, &theirs["dynamic"], &name);
+        same_obstacles(&ours.static_obstacles, &theirs["static"], &name);
+        let problems: Vec<i64> = ours.planning_problems.iter().map(|p| p.id).collect();
+        assert_eq!(serde_json::json!(problems), theirs["planning_problems"], "{name}");
+    }
+    // Both formats are among them.
+    assert!(versions.contains(&egolab_commonroad::Version::V2018b));
+    assert!(versions.contains(&egolab_commonroad::Version::V2020a));
+}
+
+#[test]
+fn malformed_files_are_errors_naming_the_line_and_element() {
+    let good = "<?xml version=\"1.0\"?>\n<commonRoad commonRoadVersion=\"2020a\" timeStepSize=\"0.1\" benchmarkID=\"t\">\n  <lanelet id=\"1\">\n    <leftBound><point><x>0</x><y>1</y></point><point><x>10</x><y>1</y></point></leftBound>\n    <rightBound><point><x>0</x><y>-1</y></point><point><x>10</x><y>-1</y></point></rightBound>\n  </lanelet>\n</commonRoad>\n";
+    let parsed = egolab_commonroad::parse("t.xml", good).unwrap();
+    assert_eq!(parsed.lanelets.len(), 1);
+    let cases = [
+        (good.replace("2020a", "2019z"), "t.xml:2:1: <commonRoad>: commonRoadVersion: expected 2020a or 2018b, found \"2019z\""),
+        (good.replace("<y>1</y></point><point>", "<y>one</y></point><point>"), "t.xml:4:31: <y>: expected a finite number, found \"one\""),
+        (good.replace("    <rightBound><point><x>0</x><y>-1</y></point><point><x>10</x><y>-1</y></point></rightBound>\n", ""), "t.xml:3:3: <lanelet>: missing <rightBound>"),
+        (good.replace("</lanelet>", "</lanelt>"), "t.xml:6:3: <xml>: invalid XML: expected 'lanelet' tag, not 'lanelt'"),
+    ];
+    for (text, message) in cases {
+        let err = egolab_commonroad::parse("t.xml", &text).unwrap_err().to_string();
+        assert!(err.starts_with(message), "{err}\nexpected {message}");
+    }
+}

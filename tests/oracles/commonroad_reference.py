@@ -1,0 +1,51 @@
+"""The official reader's view of CommonRoad files: commonroad-io (pinned in the test venv)
+opens each file named on the command line and prints, as JSON, what egolab's reader must
+agree with: the time step, every lanelet's id, bounds and links, and every obstacle's id,
+rectangle and states (initial state first, then the trajectory)."""
+
+import json
+import sys
+import warnings
+
+from commonroad.common.file_reader import CommonRoadFileReader
+
+warnings.simplefilter("ignore")
+
+
+def state(s):
+    return [int(s.time_step), float(s.position[0]), float(s.position[1]), float(s.orientation)]
+
+
+def obstacle(o):
+    states = [state(o.initial_state)]
+    prediction = getattr(o, "prediction", None)
+    if prediction is not None and getattr(prediction, "trajectory", None) is not None:
+        states += [state(s) for s in prediction.trajectory.state_list]
+    return {
+        "id": int(o.obstacle_id),
+        "length": float(o.obstacle_shape.length),
+        "width": float(o.obstacle_shape.width),
+        "states": states,
+    }
+
+
+out = {}
+for path in sys.argv[1:]:
+    scenario, problems = CommonRoadFileReader(path).open()
+    out[path] = {
+        "dt": float(scenario.dt),
+        "lanelets": [
+            {
+                "id": int(l.lanelet_id),
+                "left": [[float(x), float(y)] for x, y in l.left_vertices],
+                "right": [[float(x), float(y)] for x, y in l.right_vertices],
+                "predecessors": sorted(int(p) for p in l.predecessor),
+                "successors": sorted(int(p) for p in l.successor),
+            }
+            for l in scenario.lanelet_network.lanelets
+        ],
+        "dynamic": [obstacle(o) for o in scenario.dynamic_obstacles],
+        "static": [obstacle(o) for o in scenario.static_obstacles],
+        "planning_problems": sorted(int(p) for p in problems.planning_problem_dict),
+    }
+print(json.dumps(out))
