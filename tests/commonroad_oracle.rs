@@ -128,3 +128,27 @@ fn malformed_files_are_errors_naming_the_line_and_element() {
         assert!(err.starts_with(message), "{err}\nexpected {message}");
     }
 }
+
+#[test]
+fn validate_reads_commonroad_files_and_names_the_bad_line() {
+    let Some(files) = real_scenarios() else { return };
+    let dir = crate::support::scratch("commonroad-validate");
+    let out = crate::support::egolab(&dir, &["validate", files[0].to_str().unwrap()]);
+    let (stdout, stderr) = crate::support::text(&out);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stdout.contains("valid CommonRoad"), "{stdout}");
+    let text = std::fs::read_to_string(&files[0]).unwrap();
+    let bad = dir.join("bad.xml");
+    std::fs::write(&bad, text.replacen("commonRoadVersion=\"20", "commonRoadVersion=\"19", 1))
+        .unwrap();
+    let out = crate::support::egolab(&dir, &["validate", bad.to_str().unwrap()]);
+    let (_, stderr) = crate::support::text(&out);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    let line = text.lines().position(|l| l.contains("<commonRoad ")).unwrap() + 1;
+    assert!(
+        stderr.contains(&format!(
+            "bad.xml:{line}:1: <commonRoad>: commonRoadVersion: expected 2020a or 2018b"
+        )),
+        "{stderr}"
+    );
+}

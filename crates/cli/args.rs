@@ -74,7 +74,8 @@ pub enum Command {
         #[arg(long, value_name = "FILE")]
         out: Option<PathBuf>,
     },
-    /// Check files without running them: scenario files (*.toml) and frames files (others).
+    /// Check files without running them: scenario files (*.toml), CommonRoad files (*.xml, read
+    /// as egolab will read them) and frames files (others).
     ///
     /// Every file is checked; the exit code is 2 if any is invalid.
     Validate {

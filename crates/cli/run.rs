@@ -195,6 +195,25 @@ pub fn validate(files: &[std::path::PathBuf], jobs: Option<usize>) -> anyhow::Re
                     );
                 })
                 .map_err(anyhow::Error::from)
+        } else if path.extension().is_some_and(|ext| ext == "xml") {
+            egolab_commonroad::read(path)
+                .map(|cr| {
+                    let problems = cr.planning_problems.len();
+                    println!(
+                        "{}: valid CommonRoad {} file {:?} ({} lanelets, {} dynamic and {} static obstacles, {problems} planning problem{})",
+                        path.display(),
+                        match cr.version {
+                            egolab_commonroad::Version::V2018b => "2018b",
+                            egolab_commonroad::Version::V2020a => "2020a",
+                        },
+                        cr.benchmark_id,
+                        cr.lanelets.len(),
+                        cr.dynamic_obstacles.len(),
+                        cr.static_obstacles.len(),
+                        if problems == 1 { "" } else { "s" }
+                    );
+                })
+                .map_err(anyhow::Error::from)
         } else {
             eval::validate(path, jobs).map(|_| ())
         };
