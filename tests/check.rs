@@ -41,7 +41,7 @@ fn expectations_that_hold_exit_0() {
     let (stdout, stderr) = text(&out);
     assert_eq!(out.status.code(), Some(0), "{stdout}{stderr}");
     assert!(stdout.contains("boxes miss the outline"), "{stdout}");
-    assert!(stdout.contains("1 of 1 expectations hold in 1 scenarios."), "{stdout}");
+    assert!(stdout.contains("Holding: 1 of 1 expectation in 1 scenario."), "{stdout}");
 }
 
 #[test]
@@ -66,7 +66,7 @@ fn a_failing_expectation_exits_1_with_its_line_and_too_few_cases_is_no_pass() {
         line_of(&file, "# TOO FEW")
     );
     assert!(stdout.contains(&too_few), "no `{too_few}` in\n{stdout}");
-    assert!(stdout.contains("1 of 3 expectations hold"), "{stdout}");
+    assert!(stdout.contains("Holding: 1 of 3 expectations in 1 scenario."), "{stdout}");
     let xml = std::fs::read_to_string(&junit).unwrap();
     assert!(xml.contains("tests=\"3\" failures=\"2\""), "{xml}");
     assert!(xml.contains("<failure type=\"insufficient evidence\""), "{xml}");

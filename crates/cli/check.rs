@@ -81,14 +81,16 @@ pub fn check(args: &CheckArgs) -> anyhow::Result<u8> {
     }
     let outcomes: Vec<&Outcome> = checks.iter().flat_map(|c| &c.outcomes).collect();
     let passed = outcomes.iter().filter(|o| o.status == Status::Pass).count();
+    let count =
+        |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
     let _ = writeln!(
         report,
-        "\n{passed} of {} expectations hold in {} scenarios{}.",
-        outcomes.len(),
-        checks.len(),
+        "\nHolding: {passed} of {} in {}{}.",
+        count(outcomes.len(), "expectation", "expectations"),
+        count(checks.len(), "scenario", "scenarios"),
         match files.len() - checks.len() {
             0 => String::new(),
-            n => format!(" ({n} files without expectations)"),
+            n => format!(" ({} without expectations)", count(n, "file", "files")),
         }
     );
     crate::output::write_stdout(&report)?;
