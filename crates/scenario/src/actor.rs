@@ -163,6 +163,15 @@ pub struct Drive {
     pub stop_and_go: Option<StopAndGo>,
 }
 
+impl Drive {
+    /// The highest speed ever planned: `speed_limit`, else the largest speed the plan names.
+    pub fn top_speed(&self) -> f64 {
+        self.speed_limit.unwrap_or_else(|| {
+            self.speed_changes.iter().map(|c| c.speed).fold(self.speed, f64::max)
+        })
+    }
+}
+
 /// Kinematic limits. Defaults are comfortable driving (longitudinal acceleration 2 m/s^2,
 /// braking 3.5 m/s^2, jerk 2.5 m/s^3; a lane change's lateral speed 2.5 m/s, acceleration
 /// 3 m/s^2 and jerk 6 m/s^3, enough for a 3.5 m cut-in in under 3 s).

@@ -18,7 +18,7 @@
 
 use crate::episode::Record;
 use crate::motion::Follow;
-use crate::road::Path;
+use crate::road::{Path, Projection};
 use egolab_geom::{Pose2, Vec2};
 use egolab_scenario::{Idm, Limits, Planner};
 
@@ -87,7 +87,7 @@ pub struct Band {
 
 /// `shape`'s boundary as points at most 0.25 m apart, projected on `path`: a shape that
 /// spans a band without a vertex in it is still seen in it.
-fn boundary_projections(path: &Path, shape: &[Vec2]) -> Vec<crate::road::Projection> {
+pub fn project_boundary(path: &Path, shape: &[Vec2]) -> Vec<Projection> {
     let mut out = Vec::new();
     for (idx, &a) in shape.iter().enumerate() {
         let b = shape[(idx + 1) % shape.len()];
@@ -97,17 +97,16 @@ fn boundary_projections(path: &Path, shape: &[Vec2]) -> Vec<crate::road::Project
     out
 }
 
-/// The nearest part of `shape` in `band` of `path` between `from` and `from + lookahead`
-/// along it: its arc length.
+/// The nearest part of a shape (its `boundary` projected on the path) in `band`, between
+/// `from` and `from + lookahead` along the path: its arc length.
 pub fn first_in_band(
-    path: &Path,
-    shape: &[Vec2],
+    boundary: &[Projection],
     from: f64,
     lookahead: f64,
     band: Band,
 ) -> Option<f64> {
-    boundary_projections(path, shape)
-        .into_iter()
+    boundary
+        .iter()
         .filter(|p| {
             (p.offset - band.centre).abs() <= band.half_width
                 && p.s >= from
@@ -118,11 +117,11 @@ pub fn first_in_band(
 }
 
 /// The offset within `room` (either side of the path) nearest the path that keeps a band of
-/// `half_width` clear of every shape beside the path between `from` and `to` along it;
-/// `None` when no offset does (a shape across the lane: brake instead).
+/// `half_width` clear of every shape (each its boundary projected on the path) beside the
+/// path between `from` and `to` along it; `None` when no offset does (a shape across the
+/// lane: brake instead).
 fn clear_offset(
-    path: &Path,
-    shapes: &[&[Vec2]],
+    boundaries: &[Vec<Projection>],
     (from, to): (f64, f64),
     room: f64,
     half_width: f64,
@@ -130,12 +129,9 @@ fn clear_offset(
     // 5 cm beyond the band, so that the band itself is then free of the shape.
     let clear = half_width + 0.05;
     let (mut lo, mut hi) = (-room, room);
-    for shape in shapes {
-        let near: Vec<f64> = boundary_projections(path, shape)
-            .into_iter()
-            .filter(|p| p.s >= from && p.s <= to)
-            .map(|p| p.offset)
-            .collect();
+    for boundary in boundaries {
+        let near: Vec<f64> =
+            boundary.iter().filter(|p| p.s >= from && p.s <= to).map(|p| p.offset).collect();
         let Some(min) = near.iter().copied().min_by(f64::total_cmp) else { continue };
         let max = near.iter().copied().max_by(f64::total_cmp).expect("not empty");
         if max < -room - half_width || min > room + half_width {
@@ -208,14 +204,16 @@ impl<'a> EgoPlanner<'a> {
     pub fn decide(&mut self, t: f64, ego: &mut Follow, perceived: &[Perceived]) -> Intent {
         let state = ego.state(t);
         let front_s = state.s + ego.axle_to_centre() + self.front;
+        // Each shape's boundary projected on the route once, for the nudge and the band.
+        let projected: Vec<Vec<Projection>> =
+            perceived.iter().map(|p| project_boundary(ego.route().path(), &p.shape)).collect();
         // Nudge within the lane around shapes beside the path; where none fits, stay and brake.
         let offset = {
             let body = self.half_width - self.planner.path_margin;
             let lane_room = (ego.route().width_at(front_s) / 2.0 - body).max(0.0);
             let room = self.planner.max_nudge.map_or(lane_room, |n| n.min(lane_room));
-            let shapes: Vec<&[Vec2]> = perceived.iter().map(|p| &p.shape[..]).collect();
             let reach = (front_s - 2.0 * self.front, front_s + self.planner.lookahead);
-            clear_offset(ego.route().path(), &shapes, reach, room, self.half_width).unwrap_or(0.0)
+            clear_offset(&projected, reach, room, self.half_width).unwrap_or(0.0)
         };
         if (offset - self.offset).abs() > 0.05 {
             let at = t + self.planner.latency;
@@ -226,7 +224,7 @@ impl<'a> EgoPlanner<'a> {
         let band = Band { centre: self.offset, half_width: self.half_width };
         let mut leader: Option<(f64, f64)> = None;
         let mut seen = Vec::new();
-        for p in perceived {
+        for (p, boundary) in perceived.iter().zip(&projected) {
             let s_centre = path.project(centroid(&p.shape)).s;
             let speed = p.user.and_then(|user| {
                 self.last
@@ -237,8 +235,7 @@ impl<'a> EgoPlanner<'a> {
             if let Some(user) = p.user {
                 seen.push((user, s_centre, t));
             }
-            let Some(s) = first_in_band(path, &p.shape, front_s, self.planner.lookahead, band)
-            else {
+            let Some(s) = first_in_band(boundary, front_s, self.planner.lookahead, band) else {
                 continue;
             };
             let gap = s - front_s;
@@ -439,7 +436,8 @@ pub fn outcomes(
             let shape = world(outlines[user], pose);
             let d = polygon_distance(&ego_shape, &shape);
             min_distance = Some(min_distance.map_or(d, |m| m.min(d)));
-            if let Some(s) = first_in_band(path, &shape, front_s, planner.lookahead, band) {
+            let boundary = project_boundary(path, &shape);
+            if let Some(s) = first_in_band(&boundary, front_s, planner.lookahead, band) {
                 let gap = s - front_s;
                 if nearest_in_path.is_none_or(|(g, _)| gap < g) {
                     nearest_in_path = Some((gap, user));
@@ -523,12 +521,24 @@ mod tests {
             ]
         };
         // A 2 m square from x = 20 whose near edge is 0.5 m left of the line: in a 1 m band.
-        assert_eq!(first_in_band(path, &square(20.0, 0.5), 0.0, 60.0, BAND), Some(20.0));
+        assert_eq!(
+            first_in_band(&project_boundary(path, &square(20.0, 0.5)), 0.0, 60.0, BAND),
+            Some(20.0)
+        );
         // Its near edge 1.5 m left: out.
-        assert_eq!(first_in_band(path, &square(20.0, 1.5), 0.0, 60.0, BAND), None);
+        assert_eq!(
+            first_in_band(&project_boundary(path, &square(20.0, 1.5)), 0.0, 60.0, BAND),
+            None
+        );
         // Behind the front, or beyond the lookahead: out.
-        assert_eq!(first_in_band(path, &square(20.0, 0.5), 25.0, 60.0, BAND), None);
-        assert_eq!(first_in_band(path, &square(20.0, 0.5), 0.0, 10.0, BAND), None);
+        assert_eq!(
+            first_in_band(&project_boundary(path, &square(20.0, 0.5)), 25.0, 60.0, BAND),
+            None
+        );
+        assert_eq!(
+            first_in_band(&project_boundary(path, &square(20.0, 0.5)), 0.0, 10.0, BAND),
+            None
+        );
         // A long thin shape across the band, no vertex in it: found on its edge at x = 30.
         let across = vec![
             Vec2::new(30.0, -5.0),
@@ -536,7 +546,7 @@ mod tests {
             Vec2::new(30.2, 5.0),
             Vec2::new(30.0, 5.0),
         ];
-        assert_eq!(first_in_band(path, &across, 0.0, 60.0, BAND), Some(30.0));
+        assert_eq!(first_in_band(&project_boundary(path, &across), 0.0, 60.0, BAND), Some(30.0));
     }
 
     #[test]
@@ -549,16 +559,28 @@ mod tests {
         // A shape on the right reaching to y = -0.6, a band of half-width 1: the ego must be at
         // least at -0.6 + 1 + 0.05 = 0.45, within a room of 0.8.
         let right = rect(-3.0, -0.6);
-        let offset = clear_offset(path, &[&right], (0.0, 60.0), 0.8, 1.0).unwrap();
+        let offset =
+            clear_offset(&[project_boundary(path, &right)], (0.0, 60.0), 0.8, 1.0).unwrap();
         assert!((offset - 0.45).abs() < 1e-9, "{offset}");
         // With a shape on the left from y = 1.3 too: at most 1.3 - 1.05 = 0.25: no offset fits.
         let left = rect(1.3, 3.0);
-        assert_eq!(clear_offset(path, &[&right, &left], (0.0, 60.0), 0.8, 1.0), None);
+        assert_eq!(
+            clear_offset(
+                &[project_boundary(path, &right), project_boundary(path, &left)],
+                (0.0, 60.0),
+                0.8,
+                1.0
+            ),
+            None
+        );
         // A shape far to the side, or out of reach along the path, leaves the centre.
         let far = rect(-5.0, -3.0);
-        assert_eq!(clear_offset(path, &[&far], (0.0, 60.0), 0.8, 1.0), Some(0.0));
-        assert_eq!(clear_offset(path, &[&right], (30.0, 60.0), 0.8, 1.0), Some(0.0));
+        assert_eq!(clear_offset(&[project_boundary(path, &far)], (0.0, 60.0), 0.8, 1.0), Some(0.0));
+        assert_eq!(
+            clear_offset(&[project_boundary(path, &right)], (30.0, 60.0), 0.8, 1.0),
+            Some(0.0)
+        );
         // No room to nudge: none.
-        assert_eq!(clear_offset(path, &[&right], (0.0, 60.0), 0.0, 1.0), None);
+        assert_eq!(clear_offset(&[project_boundary(path, &right)], (0.0, 60.0), 0.0, 1.0), None);
     }
 }

@@ -46,11 +46,9 @@ pub struct Episode {
 pub struct ClosedLoop {
     /// The ego's planner.
     pub planner: Planner,
-    /// Steps between perception frames.
+    /// Steps between perception frames; the planner perceives to the run's last step (it
+    /// drives on past the frames that are scored).
     pub perception_every: u64,
-    /// The last step the planner perceives at: the run's last (it drives to the end, past the
-    /// frames that are scored).
-    pub until_step: u64,
     /// The ego's top speed and limits.
     pub ego: (f64, Limits),
     /// Followers of the ego.
@@ -194,19 +192,13 @@ impl Episode {
             fade_range: lidar.fade_range,
         };
         let closed_loop = closed.then(|| {
-            let top = |d: &egolab_scenario::Drive| {
-                d.speed_limit.unwrap_or_else(|| {
-                    d.speed_changes.iter().map(|c| c.speed).fold(d.speed, f64::max)
-                })
-            };
             let frame_steps = whole_multiple(1.0 / timing.perception_rate, timing.dt)
                 .expect("checked by the reader")
                 .max(1);
             ClosedLoop {
                 planner: scenario.ego.planner,
                 perception_every: frame_steps,
-                until_step: steps,
-                ego: (top(&scenario.ego.drive), scenario.ego.drive.limits),
+                ego: (scenario.ego.drive.top_speed(), scenario.ego.drive.limits),
                 followers: scenario
                     .objects
                     .iter()
@@ -218,7 +210,7 @@ impl Episode {
                         Some(cl::Follower {
                             user: idx + 1,
                             follows,
-                            top: top(drive),
+                            top: drive.top_speed(),
                             limits: drive.limits,
                             front,
                         })
@@ -247,7 +239,6 @@ impl Episode {
     pub fn run_closed_loop(&self, perceive: &mut dyn Perceive) -> Option<ClosedLoopRun> {
         let config = self.closed_loop.as_ref()?;
         let mut actors = self.actors.clone();
-        let outlines: Vec<&Outline> = self.actors.iter().map(|a| &a.outline).collect();
         let (ego_length, ego_width) = self.actors[0].outline.tight_size();
         let period = config.perception_every as f64 * self.dt;
         let mut planner = EgoPlanner::new(
@@ -258,23 +249,9 @@ impl Episode {
             ego_length / 2.0,
             period,
         );
-        let mut world = World::new(&outlines);
-        let mut record =
-            Record { dt: self.dt, poses: Vec::new(), contacts: Vec::new(), scans: Vec::new() };
-        let mut rng = draw::stream(self.noise_stream.0, self.noise_stream.1, "lidar");
         let mut intents = Vec::new();
-        for step in 0..=self.steps {
+        let record = self.simulate(&mut actors, |step, record, actors| {
             let t = step as f64 * self.dt;
-            let now: Vec<Option<Pose2>> = actors.iter().map(|a| a.motion.pose_at(t)).collect();
-            let contacts = world.step(&now);
-            record.contacts.extend(contacts.into_iter().map(|contact| (step, contact)));
-            if let Some(lidar) = &self.lidar
-                && step % lidar.every_steps == 0
-                && step <= lidar.until_step
-            {
-                record.scans.push(lidar.scan(&world, step, &now, &outlines, &mut rng));
-            }
-            record.poses.push(now);
             for follower in &config.followers {
                 let reaction_steps = (follower.follows.reaction / self.dt).round().max(1.0) as u64;
                 if step % reaction_steps != 0 {
@@ -294,14 +271,14 @@ impl Episode {
                     follower.replan(motion, t, seen);
                 }
             }
-            if step % config.perception_every == 0 && step <= config.until_step {
-                let perceived = perceive.perceive(step, &record);
+            if step % config.perception_every == 0 {
+                let perceived = perceive.perceive(step, record);
                 let Motion::Follow(ego) = &mut actors[0].motion else {
                     unreachable!("the ego follows")
                 };
                 intents.push(planner.decide(t, ego, &perceived));
             }
-        }
+        });
         let Motion::Follow(ego) = actors.swap_remove(0).motion else {
             unreachable!("the ego follows")
         };
@@ -311,26 +288,42 @@ impl Episode {
     /// Step the world from t = 0 to the end, recording poses and contacts (open loop: every
     /// motion as planned).
     pub fn run(&self) -> Record {
+        self.simulate(&mut self.actors.clone(), |_, _, _| {})
+    }
+
+    /// Step the world from t = 0 to the end with `actors` (this episode's, or a copy whose
+    /// motions `after_step` extends), recording poses, contacts and scans; `after_step` sees
+    /// each step's record as soon as it is written.
+    fn simulate(
+        &self,
+        actors: &mut [Actor],
+        mut after_step: impl FnMut(u64, &Record, &mut [Actor]),
+    ) -> Record {
+        // Bodies never change; only motions do.
         let outlines: Vec<&Outline> = self.actors.iter().map(|a| &a.outline).collect();
         let mut world = World::new(&outlines);
-        let mut poses = Vec::with_capacity(self.steps as usize + 1);
-        let mut contacts = Vec::new();
-        let mut scans = Vec::new();
+        let mut record = Record {
+            dt: self.dt,
+            poses: Vec::with_capacity(self.steps as usize + 1),
+            contacts: Vec::new(),
+            scans: Vec::new(),
+        };
         let mut rng = draw::stream(self.noise_stream.0, self.noise_stream.1, "lidar");
         for step in 0..=self.steps {
             // Each step's time from its index, so no rounding accumulates.
             let t = step as f64 * self.dt;
-            let now: Vec<Option<Pose2>> = self.actors.iter().map(|a| a.motion.pose_at(t)).collect();
-            contacts.extend(world.step(&now).into_iter().map(|contact| (step, contact)));
+            let now: Vec<Option<Pose2>> = actors.iter().map(|a| a.motion.pose_at(t)).collect();
+            record.contacts.extend(world.step(&now).into_iter().map(|contact| (step, contact)));
             if let Some(lidar) = &self.lidar
                 && step % lidar.every_steps == 0
                 && step <= lidar.until_step
             {
-                scans.push(lidar.scan(&world, step, &now, &outlines, &mut rng));
+                record.scans.push(lidar.scan(&world, step, &now, &outlines, &mut rng));
             }
-            poses.push(now);
+            record.poses.push(now);
+            after_step(step, &record, actors);
         }
-        Record { dt: self.dt, poses, contacts, scans }
+        record
     }
 }
 

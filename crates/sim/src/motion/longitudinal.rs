@@ -52,9 +52,7 @@ impl SpeedPlan {
         field: &str,
     ) -> Result<SpeedPlan, Invalid> {
         let limits = drive.limits;
-        let top = drive.speed_limit.unwrap_or_else(|| {
-            drive.speed_changes.iter().map(|c| c.speed).fold(drive.speed, f64::max)
-        });
+        let top = drive.top_speed();
         let mut cruise = drive.speed.min(top);
         let mut events: Vec<(f64, usize, Command)> = Vec::new();
         for change in &drive.speed_changes {
