@@ -8,6 +8,12 @@ use std::process::Command;
 /// A folder holding `scenarios/fig1.toml` (one episode, a car parked at an angle) without its
 /// own expectations but with `expect`, and the shipped presets beside it.
 fn scenario_with(name: &str, expect: &str) -> (PathBuf, PathBuf) {
+    shipped_with("fig1", name, expect)
+}
+
+/// A folder holding the shipped scenario `scenario` without its own expectations but with
+/// `expect`, and the shipped presets beside it.
+fn shipped_with(scenario: &str, name: &str, expect: &str) -> (PathBuf, PathBuf) {
     let dir = scratch(name);
     let presets = dir.join("detectors");
     std::fs::create_dir_all(&presets).unwrap();
@@ -15,9 +21,9 @@ fn scenario_with(name: &str, expect: &str) -> (PathBuf, PathBuf) {
         let path = entry.unwrap().path();
         std::fs::copy(&path, presets.join(path.file_name().unwrap())).unwrap();
     }
-    let fig1 = std::fs::read_to_string(root().join("scenarios/fig1.toml")).unwrap();
-    let body = &fig1[..fig1.find("# Expectations").expect("fig1 has expectations")];
-    let file = dir.join("fig1.toml");
+    let text = std::fs::read_to_string(root().join(format!("scenarios/{scenario}.toml"))).unwrap();
+    let body = &text[..text.find("# Expectations").expect("it has expectations")];
+    let file = dir.join(format!("{scenario}.toml"));
     std::fs::write(&file, format!("{body}{expect}")).unwrap();
     (dir, file)
 }
@@ -198,6 +204,30 @@ fn malformed_expectations_are_errors_naming_their_line() {
             "class",
             "expect[0].class: sde_mean has no per-class values",
         ),
+        (
+            "min = 0.3",
+            "min = 0.3\ndelta = 0.2",
+            "delta",
+            "expect[0].delta: sde_mean has no delta sweep (sweep_delta has sde_apd)",
+        ),
+        (
+            "\"sde_mean\"",
+            "\"sde_apd\"\ndelta = 0.25",
+            "delta",
+            "expect[0].delta: must be one of 0.1, 0.2, 0.3 (sweep_delta's rows), found 0.25",
+        ),
+        (
+            "\"sde_mean\"",
+            "\"iou_apd\"\nbeta = 1\ndelta = 0.1",
+            "beta",
+            "expect[0].beta: name a `delta` or a `beta`, not both",
+        ),
+        (
+            "{ preset = \"gt-box\" }",
+            "{ preset = \"gt-box\", shape = \"cvc\" }\nbeta = 2",
+            "detector",
+            "expect[0].detector: the beta sweep is of box representations",
+        ),
     ];
     for (from, to, needle, message) in cases {
         let (dir, file) = scenario_with("check-malformed", &HOLDS.replacen(from, to, 1));
@@ -301,4 +331,86 @@ fn a_folder_without_expectations_is_bad_input() {
         "{:?}",
         text(&out)
     );
+}
+
+/// The sweep rows and Fig. 3's correlations an expectation names are the study report's: on
+/// cut-in (3 episodes), a check of pvrcnn-like boxes reads the values that `egolab study` with
+/// pvrcnn-like boxes as its primary configuration writes into `sweep_delta`, `sweep_beta` and
+/// `fig3_correlations` (same seed, same bootstrap streams), and their cases are the ground
+/// truths (sweeps) and the times correlated (Fig. 3).
+#[test]
+fn sweep_rows_and_fig3_correlations_are_the_study_tables() {
+    let subject = "detector = { preset = \"pvrcnn-like\" }\nmin = -2.0\n";
+    let expect: String = [
+        ("sde_apd", ""),
+        ("sde_apd", "delta = 0.1\n"),
+        ("sde_apd", "delta = 0.3\n"),
+        ("sde_apd", "beta = 0.0\n"),
+        ("iou_apd", "beta = 2.0\n"),
+        ("fig3_msde_pearson", ""),
+        ("fig3_msde_spearman_low", ""),
+        ("fig3_miou_pearson_high", ""),
+        ("fig3_miou_spearman", ""),
+    ]
+    .iter()
+    .map(|(metric, row)| format!("[[expect]]\nmetric = \"{metric}\"\n{row}{subject}\n"))
+    .collect();
+    let (dir, file) = shipped_with("cut-in", "check-study-tables", &expect);
+    let out_file = dir.join("check.json");
+    let args = ["check", file.to_str().unwrap(), "--episodes", "3", "--out"];
+    let out = egolab(&dir, &[&args[..], &[out_file.to_str().unwrap(), "-q"]].concat());
+    assert_eq!(out.status.code(), Some(0), "{:?}", text(&out));
+    let check: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out_file).unwrap()).unwrap();
+    let values = check["scenarios"][0]["expectations"].as_array().unwrap();
+
+    let report = dir.join("study");
+    let args = ["study", file.to_str().unwrap(), "--episodes", "3", "--out"];
+    let study_args = ["--presets", "pvrcnn-like", "--shapes", "box", "-q"];
+    let out = egolab(&dir, &[&args[..], &[report.to_str().unwrap()], &study_args[..]].concat());
+    assert!(out.status.success(), "{:?}", text(&out));
+    let results: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(report.join("results.json")).unwrap())
+            .unwrap();
+    let tables = &results["tables"];
+    let row = |table: &str, key: &str, at: f64| {
+        tables[table].as_array().unwrap().iter().find(|r| r[key] == at).unwrap().clone()
+    };
+    let fig3 = |metric: &str| {
+        let rows = tables["fig3_correlations"].as_array().unwrap();
+        rows.iter().find(|r| r["metric"] == metric).unwrap().clone()
+    };
+    // The plain SDE-APD's cases are the ground truths; so are every sweep row's.
+    let ground_truths = values[0]["cases"].as_u64().unwrap();
+    assert_eq!(values[0]["value"], results["metrics"]["pvrcnn-like box"]["ap"]["sde_apd"]);
+    let values = &values[1..];
+    let expected = [
+        (row("sweep_delta", "delta", 0.1)["sde_apd"].clone(), ground_truths),
+        (row("sweep_delta", "delta", 0.3)["sde_apd"].clone(), ground_truths),
+        (row("sweep_beta", "beta", 0.0)["sde_apd"].clone(), ground_truths),
+        (row("sweep_beta", "beta", 2.0)["iou_apd"].clone(), ground_truths),
+        (fig3("mSDE@t")["pearson"].clone(), 0),
+        (fig3("mSDE@t")["spearman_low"].clone(), 0),
+        (fig3("mIoU")["pearson_high"].clone(), 0),
+        (fig3("mIoU")["spearman"].clone(), 0),
+    ];
+    // Fig. 3 correlates CDA with the metric at the times both are defined: those of
+    // fig3_curves with a CDA and an mSDE (an mIoU).
+    let curve = tables["fig3_curves"].as_array().unwrap();
+    let defined = |column: &str| {
+        curve.iter().filter(|r| r["cda"].is_number() && r[column].is_number()).count() as u64
+    };
+    for (idx, ((value, cases), got)) in expected.iter().zip(values).enumerate() {
+        assert!(value.is_number(), "row {idx} is defined on cut-in: {value}");
+        assert_eq!(&got["value"], value, "expectation {idx}");
+        let cases = match idx {
+            0..=3 => *cases,
+            4 | 5 => defined("msde"),
+            _ => defined("miou"),
+        };
+        assert!(cases > 2, "row {idx}: {cases}");
+        assert_eq!(got["cases"], cases, "expectation {idx}");
+    }
+    // The bootstrap drew different episodes: the interval is not the estimate.
+    assert_ne!(fig3("mSDE@t")["spearman_low"], fig3("mSDE@t")["spearman"]);
 }

@@ -53,8 +53,11 @@ pub enum Command {
     /// any evaluation time `at`); iou_ap, iou_apd; Table 1's tp_ and fpfn_ iou_mean,
     /// iou_median, sde_mean, sde_median; sde_mean, sde_median, lat_mean, lat_median, lon_mean,
     /// lon_median, lat_max_share (known pairs at t = 0); msde_bucket (Table 2, with a
-    /// `bucket`); sde_ap and iou_ap also by `bucket`. docs/scenario-format.md ("Expectations")
-    /// has the fields and what counts as a case.
+    /// `bucket`); sde_ap and iou_ap also by `bucket`; sde_apd with `delta` and sde_apd, iou_apd
+    /// with `beta` (the study's sweep rows); fig3_msde_pearson, fig3_msde_spearman,
+    /// fig3_miou_pearson, fig3_miou_spearman and each with _low or _high (Fig. 3's
+    /// correlations with CDA and their bootstrap intervals). docs/scenario-format.md
+    /// ("Expectations") has the fields and what counts as a case.
     Check(CheckArgs),
     /// Measure the perception models against the paper's Table 2 (mSDE by distance).
     ///

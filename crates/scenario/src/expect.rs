@@ -53,8 +53,9 @@ const fn spec(
 }
 
 /// Every metric an expectation can name: the aggregates of `egolab.metrics/1` (`ap`,
-/// `collision`, the SDE composition) and the study's Table 2.
-pub const METRICS: [MetricSpec; 26] = {
+/// `collision`, the SDE composition), the study's Table 2 and Fig. 3's correlations (with
+/// `delta` or `beta`, `sde_apd` and `iou_apd` also name the study's sweep tables).
+pub const METRICS: [MetricSpec; 38] = {
     use Buckets::{Optional, Required, Unsupported as No};
     [
         spec("sde_ap", true, Optional, "SDE-AP at t, or in a distance bucket at t = 0"),
@@ -83,6 +84,18 @@ pub const METRICS: [MetricSpec; 26] = {
         spec("lon_median", false, No, "median |SDE_lon| of the known pairs at t = 0"),
         spec("lat_max_share", false, No, "share of the known pairs whose |SDE_lat| is the larger"),
         spec("msde_bucket", false, Required, "Table 2: mean SDE at t = 0 of the known pairs"),
+        spec("fig3_msde_pearson", false, No, "Fig. 3: Pearson r of mSDE@t with CDA over t"),
+        spec("fig3_msde_pearson_low", false, No, "its 95% bootstrap interval's lower end"),
+        spec("fig3_msde_pearson_high", false, No, "its 95% bootstrap interval's upper end"),
+        spec("fig3_msde_spearman", false, No, "Fig. 3: Spearman rho of mSDE@t with CDA over t"),
+        spec("fig3_msde_spearman_low", false, No, "its 95% bootstrap interval's lower end"),
+        spec("fig3_msde_spearman_high", false, No, "its 95% bootstrap interval's upper end"),
+        spec("fig3_miou_pearson", false, No, "Fig. 3: Pearson r of mIoU with CDA over t"),
+        spec("fig3_miou_pearson_low", false, No, "its 95% bootstrap interval's lower end"),
+        spec("fig3_miou_pearson_high", false, No, "its 95% bootstrap interval's upper end"),
+        spec("fig3_miou_spearman", false, No, "Fig. 3: Spearman rho of mIoU with CDA over t"),
+        spec("fig3_miou_spearman_low", false, No, "its 95% bootstrap interval's lower end"),
+        spec("fig3_miou_spearman_high", false, No, "its 95% bootstrap interval's upper end"),
     ]
 };
 
@@ -112,6 +125,20 @@ impl std::fmt::Display for MetricNames {
 /// Table 2 and the buckets an expectation can name.
 pub const BUCKETS: [[f64; 2]; 4] = [[0.0, 5.0], [5.0, 10.0], [10.0, 20.0], [20.0, 40.0]];
 
+/// SDE thresholds of the supplement's delta sweep (SDE-APD at t = 0, beta = 3), metres: the
+/// study's `sweep_delta` rows and the `delta` an expectation can name.
+pub const DELTAS: [f64; 3] = [0.1, 0.2, 0.3];
+
+/// Exponents of the supplement's beta sweep (SDE-APD and IoU-APD at t = 0, delta = 0.2 m): the
+/// study's `sweep_beta` rows and the `beta` an expectation can name.
+pub const BETAS: [f64; 4] = [0.0, 1.0, 2.0, 3.0];
+
+/// The metrics a `delta` applies to (the study's `sweep_delta` table).
+pub const DELTA_METRICS: [&str; 1] = ["sde_apd"];
+
+/// The metrics a `beta` applies to (the study's `sweep_beta` table).
+pub const BETA_METRICS: [&str; 2] = ["sde_apd", "iou_apd"];
+
 /// A detector configuration an expectation is about: a preset and the shape it reports. (The
 /// scenario's own detector may carry a `cvc_padding`; a check runs presets as the study
 /// does, without one, so a subject has none to set.)
@@ -140,6 +167,12 @@ pub struct Expectation {
     pub at: f64,
     /// A distance bucket `[min, max]` in metres (read as `[min, max)`): one of [`BUCKETS`].
     pub bucket: Option<[f64; 2]>,
+    /// The delta sweep's SDE threshold, metres: `sde_apd` with this delta (beta = 3) at t = 0,
+    /// one of [`DELTAS`]; box representations only, as the study sweeps them.
+    pub delta: Option<f64>,
+    /// The beta sweep's exponent: `sde_apd` or `iou_apd` with this beta (delta = 0.2 m) at
+    /// t = 0, one of [`BETAS`]; box representations only.
+    pub beta: Option<f64>,
     /// A class (`vehicle`, `cyclist`, `pedestrian`): SDE-AP, SDE-APD, IoU-AP or IoU-APD of
     /// that class's items alone, at t = 0.
     pub class: Option<String>,

@@ -47,7 +47,10 @@ pub use actor::{
 pub use closed_loop::{FollowsEgo, Idm, Mode, Planner};
 pub use draw::Draw;
 pub use error::{Location, Problem, ScenarioError};
-pub use expect::{BUCKETS, Buckets, Expectation, METRICS, MetricSpec, Subject, metric};
+pub use expect::{
+    BETA_METRICS, BETAS, BUCKETS, Buckets, DELTA_METRICS, DELTAS, Expectation, METRICS, MetricSpec,
+    Subject, metric,
+};
 pub use perception::{
     BoxNoise, Detector, DetectorParams, FalsePositives, Miss, Perception, PerceptionModel, Score,
     ShapeKind, StarNoise,

@@ -5,8 +5,8 @@
 //! field path the same way.
 
 use crate::actor::{Behaviour, Drive, Vehicle};
-use crate::expect::{Buckets, Expectation};
-use crate::perception::{DetectorParams, PerceptionModel};
+use crate::expect::{BETA_METRICS, BETAS, Buckets, DELTA_METRICS, DELTAS, Expectation};
+use crate::perception::{DetectorParams, PerceptionModel, ShapeKind};
 use crate::road::Segment;
 use crate::scenario::{Scenario, Timing};
 use std::collections::{BTreeMap, BTreeSet};
@@ -163,6 +163,7 @@ pub(crate) fn expectations(scenario: &Scenario, expect: &[Expectation]) -> Vec<F
                 );
             }
         }
+        sweep(&mut check, scenario, e, &at);
         if e.detector.is_none()
             && !matches!(scenario.perception.model, PerceptionModel::Detector(_))
         {
@@ -173,6 +174,53 @@ pub(crate) fn expectations(scenario: &Scenario, expect: &[Expectation]) -> Vec<F
         }
     }
     check.problems
+}
+
+/// An expectation on a row of the study's sweep tables: `delta` (of [`DELTAS`], for
+/// [`DELTA_METRICS`]) or `beta` (of [`BETAS`], for [`BETA_METRICS`]), not both, at t = 0 over
+/// all distances and classes, of box representations (the study sweeps boxes only, as the
+/// supplement does).
+fn sweep(check: &mut Check, scenario: &Scenario, e: &Expectation, at: &str) {
+    let (field, value, values, metrics, table): (_, _, &[f64], &[&str], _) = match (e.delta, e.beta)
+    {
+        (None, None) => return,
+        (Some(_), Some(_)) => {
+            check.fail(format!("{at}.beta"), "name a `delta` or a `beta`, not both");
+            return;
+        }
+        (Some(d), None) => ("delta", d, &DELTAS, &DELTA_METRICS, "sweep_delta"),
+        (None, Some(b)) => ("beta", b, &BETAS, &BETA_METRICS, "sweep_beta"),
+    };
+    let path = format!("{at}.{field}");
+    if !metrics.contains(&e.metric.as_str()) {
+        check.fail(
+            &path,
+            format!("{} has no {field} sweep ({table} has {})", e.metric, metrics.join(" and ")),
+        );
+    } else if !values.contains(&value) {
+        let listed: Vec<String> = values.iter().map(f64::to_string).collect();
+        check.fail(
+            &path,
+            format!("must be one of {} ({table}'s rows), found {value}", listed.join(", ")),
+        );
+    } else if e.at != 0.0 || e.bucket.is_some() || e.class.is_some() {
+        check.fail(&path, "the sweeps are at t = 0 over all distances and classes");
+    }
+    let own = match &scenario.perception.model {
+        PerceptionModel::Detector(d) => Some(d.shape),
+        PerceptionModel::GroundTruth => None,
+    };
+    for (role, shape) in [
+        ("detector", e.detector.as_ref().map(|d| d.shape).or(own)),
+        ("than", e.than.as_ref().map(|d| d.shape)),
+    ] {
+        if shape.is_some_and(|s| s != ShapeKind::Box) {
+            check.fail(
+                format!("{at}.{role}"),
+                format!("the {field} sweep is of box representations: its shape must be box"),
+            );
+        }
+    }
 }
 
 #[derive(Default)]

@@ -15,11 +15,22 @@
 //!   over fewer than `min_cases` cases, whatever its value.
 //! - Times are matched to the evaluation times within 1e-9 relative, as the reader checked
 //!   them (`at` is a multiple of `timing.eval_step`).
+//! - The sweep rows (`delta`, `beta`) are the study's `sweep_delta` and `sweep_beta` values of
+//!   the configuration; their cases are its ground truths.
+//! - Fig. 3's correlations are the configuration's own (the report shows the primary one's):
+//!   the same default IoU regions, the same bootstrap seed (the file's) and streams, so the
+//!   report's `fig3_correlations` row of a primary configuration is what a check reads. Their
+//!   cases are the times correlated (CDA and the metric both defined): a correlation over
+//!   fewer than 3 is not worth a bound, but `min_cases` is the user's to set.
 
-use crate::correlation::{Configuration, StudyOptions, study};
+use crate::correlation::{
+    Against, Configuration, Curve, StudyOptions, bootstrap, bootstrap_seed, points, study,
+};
 use crate::run::RunError;
 use egolab_metrics::Report;
-use egolab_scenario::{BUCKETS, Expectation, PerceptionModel, ScenarioFile, Subject};
+use egolab_scenario::{
+    BETAS, BUCKETS, DELTAS, Expectation, PerceptionModel, ScenarioFile, Subject,
+};
 
 /// What became of one expectation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -130,10 +141,22 @@ pub fn check_file(
         closed_loop: false,
     };
     let study = study(&[(file, "")], options)?;
+    let seed = bootstrap_seed(&study);
     let scored: Vec<Scored<'_>> = study
         .results
         .iter()
-        .map(|r| Scored { report: r.evaluation.finish(), buckets: &r.buckets })
+        .map(|r| Scored {
+            report: r.evaluation.finish(),
+            buckets: &r.buckets,
+            sweeps: r.sweeps.as_ref().map(|s| {
+                (
+                    s.delta.iter().map(|e| e.finish()).collect(),
+                    s.beta.iter().map(|e| e.finish()).collect(),
+                )
+            }),
+            curves: &r.curves,
+            seed,
+        })
         .collect();
     let of =
         |c: &Configuration| &scored[configurations.iter().position(|x| x == c).expect("added")];
@@ -201,6 +224,12 @@ fn describe(e: &Expectation, subject: &Configuration) -> String {
     if let Some([lo, hi]) = e.bucket {
         s.push_str(&format!(" in [{lo}, {hi}) m"));
     }
+    if let Some(delta) = e.delta {
+        s.push_str(&format!(" at delta {delta} m"));
+    }
+    if let Some(beta) = e.beta {
+        s.push_str(&format!(" at beta {beta}"));
+    }
     if let Some(class) = &e.class {
         s.push_str(&format!(" of {class}s"));
     }
@@ -211,10 +240,15 @@ fn describe(e: &Expectation, subject: &Configuration) -> String {
     s
 }
 
-/// One configuration's numbers: its aggregate report and Table 2's (sum, pairs) by bucket.
+/// One configuration's numbers: its aggregate report, Table 2's (sum, pairs) by bucket, the
+/// sweeps' reports (delta, beta; box representations) and the per-episode collision curves
+/// Fig. 3's correlations are bootstrapped from, with the bootstrap's seed.
 struct Scored<'a> {
     report: Report,
     buckets: &'a [(f64, u64); 4],
+    sweeps: Option<(Vec<Report>, Vec<Report>)>,
+    curves: &'a [Curve],
+    seed: u64,
 }
 
 impl Scored<'_> {
@@ -256,6 +290,22 @@ impl Scored<'_> {
                 other => unreachable!("the reader refuses a class for {other}"),
             });
             return (value, of.map_or(0, |c| c.n_ground_truth));
+        }
+        if let Some(fig3) = e.metric.strip_prefix("fig3_") {
+            return self.fig3(fig3);
+        }
+        if let Some((row, values, which)) =
+            e.delta.map(|d| (d, &DELTAS[..], 0)).or_else(|| e.beta.map(|b| (b, &BETAS[..], 1)))
+        {
+            let idx = values.iter().position(|v| *v == row).expect("the reader checked it");
+            let swept =
+                self.sweeps.as_ref().map(|s| if which == 0 { &s.0[idx] } else { &s.1[idx] });
+            let value = swept.and_then(|r| match e.metric.as_str() {
+                "sde_apd" => r.sde_apd,
+                "iou_apd" => r.iou_apd,
+                other => unreachable!("the reader refuses a sweep of {other}"),
+            });
+            return (value, swept.map_or(0, |r| r.n_ground_truth));
         }
         if let Some(bucket) = e.bucket {
             let b = BUCKETS.iter().position(|x| *x == bucket).expect("the reader checked it");
@@ -300,6 +350,31 @@ impl Scored<'_> {
             other => unreachable!("the reader refuses the metric {other:?}"),
         }
     }
+
+    /// A Fig. 3 correlation, `fig3_` stripped (`msde_pearson_low`), and the times it is over.
+    fn fig3(&self, name: &str) -> (Option<f64>, u64) {
+        let (against, rest) = if let Some(rest) = name.strip_prefix("msde_") {
+            (Against::Sde, rest)
+        } else if let Some(rest) = name.strip_prefix("miou_") {
+            (Against::Iou, rest)
+        } else {
+            unreachable!("the reader refuses fig3_{name}")
+        };
+        let (method, part) = rest.split_once('_').unwrap_or((rest, "estimate"));
+        let [pearson, spearman] = bootstrap(self.curves, against, self.seed, against.key());
+        let interval = match method {
+            "pearson" => pearson,
+            "spearman" => spearman,
+            other => unreachable!("the reader refuses fig3 correlation {other}"),
+        };
+        let value = match part {
+            "estimate" => interval.estimate,
+            "low" => interval.low,
+            "high" => interval.high,
+            other => unreachable!("the reader refuses fig3 part {other}"),
+        };
+        (value, points(self.curves, against) as u64)
+    }
 }
 
 #[cfg(test)]
@@ -313,6 +388,8 @@ mod tests {
             metric: metric.to_owned(),
             at: 0.0,
             bucket,
+            delta: None,
+            beta: None,
             class: None,
             detector: None,
             than: None,
@@ -328,9 +405,8 @@ mod tests {
     /// undefined over zero cases, so it could never pass.
     #[test]
     fn every_metric_the_reader_accepts_is_evaluated_and_undefined_on_nothing() {
-        let report =
-            egolab_metrics::Evaluation::new(egolab_metrics::Config::default()).unwrap().finish();
-        let scored = Scored { report, buckets: &[(0.0, 0); 4] };
+        let report = empty();
+        let scored = Scored { report, buckets: &[(0.0, 0); 4], sweeps: None, curves: &[], seed: 0 };
         for spec in &METRICS {
             let buckets: &[Option<[f64; 2]>] = match spec.buckets {
                 egolab_scenario::Buckets::Required => &[Some(BUCKETS[0])],
@@ -343,5 +419,22 @@ mod tests {
                 assert_eq!(value, None, "{} {bucket:?}", spec.name);
             }
         }
+        let swept = Scored { sweeps: Some((vec![empty(); 3], vec![empty(); 4])), ..scored };
+        let sweep_rows = egolab_scenario::DELTA_METRICS
+            .iter()
+            .flat_map(|m| DELTAS.map(|d| (m, Some(d), None)))
+            .chain(
+                egolab_scenario::BETA_METRICS
+                    .iter()
+                    .flat_map(|m| BETAS.map(|b| (m, None, Some(b)))),
+            );
+        for (metric, delta, beta) in sweep_rows {
+            let e = Expectation { delta, beta, ..expectation(metric, None) };
+            assert_eq!(swept.value(&e), (None, 0), "{metric} {delta:?} {beta:?}");
+        }
+    }
+
+    fn empty() -> Report {
+        egolab_metrics::Evaluation::new(egolab_metrics::Config::default()).unwrap().finish()
     }
 }

@@ -23,8 +23,8 @@ mod tables;
 
 pub use closed::ClosedLoopOutcomes;
 pub use report::{ReportFile, render};
-pub use stats::{CollisionSums, Interval};
-pub use tables::Tables;
+pub use stats::{Against, CollisionSums, Curve, Interval, bootstrap, points};
+pub use tables::{Tables, bootstrap_seed};
 
 use crate::run::{RunError, plan, with_detector};
 pub use egolab_metrics::TimeKey;
@@ -43,11 +43,8 @@ pub const PRESETS: [&str; 5] =
 /// The shape representations of the default study (paper Sec. 4).
 pub const SHAPES: [ShapeKind; 3] = [ShapeKind::Box, ShapeKind::Cvc, ShapeKind::Starpoly];
 
-/// SDE thresholds of the supplement's delta sweep (SDE-APD, beta = 3), metres.
-pub const DELTAS: [f64; 3] = [0.1, 0.2, 0.3];
-
-/// Exponents of the supplement's beta sweep (delta = 0.2 m).
-pub const BETAS: [f64; 4] = [0.0, 1.0, 2.0, 3.0];
+/// The supplement's sweeps: defined beside the expectations that can name their rows.
+pub use egolab_scenario::{BETAS, DELTAS};
 
 /// One detector configuration: a preset and the shape it reports.
 #[derive(Clone, Debug, PartialEq, Eq)]

@@ -112,21 +112,42 @@ pub enum Against {
     Iou,
 }
 
+impl Against {
+    /// The key of its bootstrap stream (default IoU regions), so that the report and
+    /// `egolab check` draw the same resamples.
+    pub fn key(self) -> &'static str {
+        match self {
+            Against::Sde => "bootstrap/sde",
+            Against::Iou => "bootstrap/iou",
+        }
+    }
+}
+
+/// (metric, CDA) at the times at which both are defined: what Fig. 3 correlates.
+fn paired(curve: &Curve, against: Against) -> (Vec<f64>, Vec<f64>) {
+    curve
+        .values()
+        .filter_map(|sums| {
+            let m = match against {
+                Against::Sde => sums.msde(),
+                Against::Iou => sums.miou(),
+            };
+            m.zip(sums.cda())
+        })
+        .unzip()
+}
+
 /// Pearson and Spearman correlation of mSDE@t (or mIoU) with CDA across the times at which
 /// all are defined; `None` where undefined.
 pub fn correlations(curve: &Curve, against: Against) -> (Option<f64>, Option<f64>) {
-    let (mut cda, mut metric) = (Vec::new(), Vec::new());
-    for sums in curve.values() {
-        let m = match against {
-            Against::Sde => sums.msde(),
-            Against::Iou => sums.miou(),
-        };
-        if let (Some(c), Some(m)) = (sums.cda(), m) {
-            cda.push(c);
-            metric.push(m);
-        }
-    }
+    let (metric, cda) = paired(curve, against);
     (pearson(&metric, &cda), spearman(&metric, &cda))
+}
+
+/// How many times the correlations of all `episodes` are taken over (as [`bootstrap`]'s
+/// estimate pools them).
+pub fn points(episodes: &[Curve], against: Against) -> usize {
+    paired(&pooled(episodes, &vec![1; episodes.len()]), against).0.len()
 }
 
 /// Bootstrap resamples of a study's intervals.

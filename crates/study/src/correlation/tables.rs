@@ -140,8 +140,8 @@ impl Tables {
             .collect();
         let seed = bootstrap_seed(study);
         let mut correlations = vec![
-            ("mSDE@t", bootstrap(&primary.curves, Against::Sde, seed, "bootstrap/sde")),
-            ("mIoU", bootstrap(&primary.curves, Against::Iou, seed, "bootstrap/iou")),
+            ("mSDE@t", bootstrap(&primary.curves, Against::Sde, seed, Against::Sde.key())),
+            ("mIoU", bootstrap(&primary.curves, Against::Iou, seed, Against::Iou.key())),
         ];
         if !primary.box_curves.is_empty() {
             correlations.push((
