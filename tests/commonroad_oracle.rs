@@ -3,38 +3,10 @@
 //! (ids, bound vertices, links), obstacles (ids, rectangles, every state's time step,
 //! position and orientation to 1e-9) and planning problems.
 
-use crate::support::{python::python, root};
+use crate::support::{python::python, real_scenarios, root};
 use egolab_commonroad::{Obstacle, read};
 use serde_json::Value;
-use std::path::PathBuf;
 use std::process::Command;
-
-/// The recorded files (`EGOLAB_REAL_SCENARIOS`, default `../shared/real-scenarios`); `None`
-/// (after saying so) when the folder is absent, a failure with `EGOLAB_REQUIRE_REAL=1`.
-fn real_scenarios() -> Option<Vec<PathBuf>> {
-    let dir = std::env::var_os("EGOLAB_REAL_SCENARIOS")
-        .map_or_else(|| root().join("../shared/real-scenarios"), PathBuf::from);
-    if !dir.is_dir() {
-        assert!(
-            std::env::var("EGOLAB_REQUIRE_REAL").as_deref() != Ok("1"),
-            "EGOLAB_REQUIRE_REAL=1 but {} is not a folder (set EGOLAB_REAL_SCENARIOS)",
-            dir.display()
-        );
-        eprintln!(
-            "skipping: no recorded scenarios at {} (set EGOLAB_REAL_SCENARIOS)",
-            dir.display()
-        );
-        return None;
-    }
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "xml"))
-        .collect();
-    files.sort();
-    assert!(!files.is_empty(), "no .xml files in {}", dir.display());
-    Some(files)
-}
 
 fn close(a: f64, b: &Value, what: &str) {
     let b = b.as_f64().unwrap();

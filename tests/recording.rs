@@ -9,7 +9,7 @@ use std::process::Command;
 /// channel declares, and prints, as JSON: per topic its schema name, encodings, message
 /// count and whether log times never decrease; the whole file's time order; the entity ids
 /// of the first `/scene` message; and the point count of the first `/lidar` message.
-const READER: &str = r#"
+pub const READER: &str = r#"
 import base64, json, sys
 import jsonschema
 from mcap.reader import make_reader

@@ -7,6 +7,7 @@ mod check;
 mod cli_eval;
 mod cli_run;
 mod cli_study;
+mod commonroad_import;
 mod commonroad_oracle;
 mod golden;
 mod iou_oracle;

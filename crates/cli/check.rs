@@ -15,10 +15,11 @@ pub const CHECK_FORMAT: &str = "egolab.check/1";
 
 pub fn check(args: &CheckArgs) -> anyhow::Result<u8> {
     let paths = crate::paths::scenario_files(&args.paths)?;
+    let import = crate::paths::Import::new(args.commonroad.with.as_deref(), args.commonroad.ego())?;
     // Every file (and the baseline) is read first, so that a malformed expectation anywhere
     // stops the run before anything is simulated.
     let files: Vec<ScenarioFile> =
-        paths.iter().map(|p| ScenarioFile::load(p)).collect::<Result<_, _>>()?;
+        paths.iter().map(|p| import.load(p)).collect::<Result<_, _>>()?;
     let baseline = args.baseline.as_deref().map(read_baseline).transpose()?;
     let with: Vec<&ScenarioFile> = files.iter().filter(|f| !f.expectations().is_empty()).collect();
     if with.is_empty() {

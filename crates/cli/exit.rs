@@ -34,7 +34,11 @@ pub fn code(err: &anyhow::Error) -> u8 {
             || cause.downcast_ref::<egolab_scenario::ScenarioError>().is_some()
             || matches!(
                 cause.downcast_ref::<egolab_commonroad::CommonRoadError>(),
-                Some(egolab_commonroad::CommonRoadError::Invalid { .. })
+                Some(
+                    egolab_commonroad::CommonRoadError::Invalid { .. }
+                        | egolab_commonroad::CommonRoadError::Settings { .. }
+                        | egolab_commonroad::CommonRoadError::Import { .. }
+                )
             )
             || matches!(
                 cause.downcast_ref::<egolab_study::RunError>(),

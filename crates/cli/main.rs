@@ -40,6 +40,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
             run::calibrate(&scenario, episodes, out.as_deref())
         }
         Command::Validate { files, jobs } => run::validate(&files, jobs.map(|n| n as usize)),
+        Command::Import(args) => run::import(&args),
         Command::Schema { format } => {
             let schema = match format {
                 SchemaFormat::Frames => egolab_frames::frames_schema(),

@@ -8,10 +8,29 @@ use egolab_study::{RunError, RunOptions, RunOutput};
 use std::fmt::Write as _;
 use std::path::Path;
 
-use crate::args::RunArgs;
+use crate::args::{ImportArgs, RunArgs};
+use crate::paths::Import;
+
+/// `egolab import`: a CommonRoad file as an egolab scenario, checked, then written.
+pub fn import(args: &ImportArgs) -> anyhow::Result<u8> {
+    let import = Import::new(args.commonroad.with.as_deref(), args.commonroad.ego())?;
+    let file = import.load(&args.file)?;
+    let text = import.scenario_toml(&args.file)?;
+    output::emit(Some(&args.out), |w| w.write_all(text.as_bytes()))?;
+    eprintln!(
+        "egolab: wrote {} ({} objects, {} s, {} episodes); run it with `egolab run {} --out DIR`",
+        args.out.display(),
+        file.resolve(egolab_scenario::Draw::Lower)?.objects.len(),
+        file.resolve(egolab_scenario::Draw::Lower)?.timing.duration,
+        file.episodes(),
+        args.out.display()
+    );
+    Ok(exit::OK)
+}
 
 pub fn run(args: &RunArgs) -> anyhow::Result<u8> {
-    let file = ScenarioFile::load(&args.scenario)?;
+    let import = Import::new(args.commonroad.with.as_deref(), args.commonroad.ego())?;
+    let file = import.load(&args.scenario)?;
     let options = RunOptions {
         episodes: args.episodes,
         seed: args.seed,
@@ -197,6 +216,11 @@ pub fn validate(files: &[std::path::PathBuf], jobs: Option<usize>) -> anyhow::Re
                 .map_err(anyhow::Error::from)
         } else if path.extension().is_some_and(|ext| ext == "xml") {
             egolab_commonroad::read(path)
+                .map_err(anyhow::Error::from)
+                .and_then(|cr| {
+                    egolab_study::check(&Import::default().load(path)?)?;
+                    Ok(cr)
+                })
                 .map(|cr| {
                     let problems = cr.planning_problems.len();
                     println!(
@@ -213,7 +237,6 @@ pub fn validate(files: &[std::path::PathBuf], jobs: Option<usize>) -> anyhow::Re
                         if problems == 1 { "" } else { "s" }
                     );
                 })
-                .map_err(anyhow::Error::from)
         } else {
             eval::validate(path, jobs).map(|_| ())
         };

@@ -14,11 +14,12 @@ pub const DEFAULT_SCENARIO: &str = "scenarios/paper-study.toml";
 
 pub fn study(args: &StudyArgs) -> anyhow::Result<u8> {
     let paths = scenario_paths(&args.scenarios)?;
+    let import = crate::paths::Import::new(args.commonroad.with.as_deref(), args.commonroad.ego())?;
     let mut files = Vec::new();
     for path in &paths {
         let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
         let sha256: String = Sha256::digest(&bytes).iter().map(|b| format!("{b:02x}")).collect();
-        files.push((ScenarioFile::load(path)?, sha256));
+        files.push((import.load(path)?, sha256));
     }
     let inputs: Vec<(&ScenarioFile, &str)> = files.iter().map(|(f, h)| (f, h.as_str())).collect();
     let configurations = configurations(&args.presets, &args.shapes);

@@ -1,7 +1,8 @@
 """The official reader's view of CommonRoad files: commonroad-io (pinned in the test venv)
 opens each file named on the command line and prints, as JSON, what egolab's reader must
 agree with: the time step, every lanelet's id, bounds and links, and every obstacle's id,
-rectangle and states (initial state first, then the trajectory)."""
+rectangle and states (initial state first, then the trajectory), and the planning
+problems' ids and initial poses."""
 
 import json
 import sys
@@ -47,5 +48,10 @@ for path in sys.argv[1:]:
         "dynamic": [obstacle(o) for o in scenario.dynamic_obstacles],
         "static": [obstacle(o) for o in scenario.static_obstacles],
         "planning_problems": sorted(int(p) for p in problems.planning_problem_dict),
+        "planning_starts": [
+            [float(p.initial_state.position[0]), float(p.initial_state.position[1]),
+             float(p.initial_state.orientation)]
+            for _, p in sorted(problems.planning_problem_dict.items())
+        ],
     }
 print(json.dumps(out))

@@ -39,3 +39,30 @@ pub fn text(out: &Output) -> (String, String) {
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
 }
+
+/// The recorded files (`EGOLAB_REAL_SCENARIOS`, default `../shared/real-scenarios`); `None`
+/// (after saying so) when the folder is absent, a failure with `EGOLAB_REQUIRE_REAL=1`.
+pub fn real_scenarios() -> Option<Vec<PathBuf>> {
+    let dir = std::env::var_os("EGOLAB_REAL_SCENARIOS")
+        .map_or_else(|| root().join("../shared/real-scenarios"), PathBuf::from);
+    if !dir.is_dir() {
+        assert!(
+            std::env::var("EGOLAB_REQUIRE_REAL").as_deref() != Ok("1"),
+            "EGOLAB_REQUIRE_REAL=1 but {} is not a folder (set EGOLAB_REAL_SCENARIOS)",
+            dir.display()
+        );
+        eprintln!(
+            "skipping: no recorded scenarios at {} (set EGOLAB_REAL_SCENARIOS)",
+            dir.display()
+        );
+        return None;
+    }
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "xml"))
+        .collect();
+    files.sort();
+    assert!(!files.is_empty(), "no .xml files in {}", dir.display());
+    Some(files)
+}

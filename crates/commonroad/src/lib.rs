@@ -10,8 +10,10 @@
 //! - A state's values must be exact (`<exact>`); an obstacle's shape must be a rectangle (the
 //!   NGSIM files' only kind). Anything else is an error naming the file, line and element.
 
+mod import;
 mod read;
 
+pub use import::{Ego, Settings, scenario_toml};
 pub use read::{parse, read};
 
 use egolab_geom::Vec2;
@@ -122,6 +124,28 @@ pub enum CommonRoadError {
         /// Why.
         #[source]
         source: std::io::Error,
+    },
+    /// A problem in a settings file that goes with a CommonRoad file.
+    #[error("{file}:{line}:{column}: {field}: {message}")]
+    Settings {
+        /// The settings file.
+        file: String,
+        /// 1-based line.
+        line: u32,
+        /// 1-based column.
+        column: u32,
+        /// The field concerned.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A readable file that cannot become a scenario (no road, no such obstacle, ...).
+    #[error("{file}: {message}")]
+    Import {
+        /// The CommonRoad file.
+        file: String,
+        /// What is missing.
+        message: String,
     },
     /// A problem at a place in the file.
     #[error("{file}:{line}:{column}: <{element}>: {message}")]

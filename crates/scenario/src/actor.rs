@@ -9,11 +9,24 @@ use serde::Deserialize;
 pub struct Ego {
     /// Its body.
     pub vehicle: Vehicle,
-    /// Its route and speed plan (in closed loop: its route, start and top speed).
-    pub drive: Drive,
+    /// Its route and speed plan (in closed loop: its route, start and top speed). Either this
+    /// or `trajectory`.
+    pub drive: Option<Drive>,
+    /// Recorded poses of its box centre that it replays, as the paper scores detectors along
+    /// the real driving trajectory (open loop only; a recorded vehicle of a CommonRoad file,
+    /// say). It must be in the world from t = 0 to `timing.duration`; after its last sample
+    /// it is gone, so the evaluation times of late frames stop there. Either this or `drive`.
+    pub trajectory: Option<Trajectory>,
     /// Its planner, in closed loop.
     #[serde(default)]
     pub planner: crate::closed_loop::Planner,
+}
+
+impl Ego {
+    /// Its route and speed plan, unless it replays a trajectory.
+    pub fn drive(&self) -> Option<&Drive> {
+        self.drive.as_ref()
+    }
 }
 
 /// Another road user.

@@ -22,7 +22,7 @@
 //! "#;
 //! let file = ScenarioFile::from_source(Source::new("demo.toml", text))?;
 //! let scenario = file.resolve(Draw::Episode { seed: 1, episode: 0 })?;
-//! assert!((10.0..=14.0).contains(&scenario.ego.drive.speed));
+//! assert!((10.0..=14.0).contains(&scenario.ego.drive().unwrap().speed));
 //! # Ok::<(), egolab_scenario::ScenarioError>(())
 //! ```
 #![warn(missing_docs)]
@@ -67,6 +67,9 @@ use std::path::Path;
 #[derive(Clone, Debug)]
 pub struct ScenarioFile {
     source: Source,
+    /// Where preset names are read from: `detectors/` of this folder (the file's own, unless
+    /// it was made from another format: [`ScenarioFile::from_source_with_presets`]).
+    presets: std::path::PathBuf,
     /// Its `[[expect]]` tables.
     expect: Vec<Expectation>,
     /// The scenario with every sweep at episode 0 of its own seed: its episodes and seed.
@@ -102,15 +105,30 @@ impl ScenarioFile {
     /// Check `source` as a scenario: its syntax, its types, and the rules of
     /// `docs/scenario-format.md`, with every range at its minimum and at its maximum.
     pub fn from_source(source: Source) -> Result<ScenarioFile, ScenarioError> {
+        let presets = Path::new(source.name()).parent().unwrap_or(Path::new("")).to_owned();
+        ScenarioFile::from_source_with_presets(source, &presets)
+    }
+
+    /// As [`ScenarioFile::from_source`], with preset names read from `detectors/` in
+    /// `presets` instead of beside the file: for a scenario made from another format (a
+    /// CommonRoad file), whose presets live with its settings.
+    pub fn from_source_with_presets(
+        source: Source,
+        presets: &Path,
+    ) -> Result<ScenarioFile, ScenarioError> {
         let lower = resolve_without_preset(&source, Draw::Lower)?;
         let preset = match &lower.perception.model {
-            PerceptionModel::Detector(detector) => {
-                Some(read_preset(&source, &detector.preset, "perception.model.detector.preset")?)
-            }
+            PerceptionModel::Detector(detector) => Some(read_preset(
+                &source,
+                presets,
+                &detector.preset,
+                "perception.model.detector.preset",
+            )?),
             PerceptionModel::GroundTruth => None,
         };
         let expect = read_expectations(&source)?;
-        let probe = ScenarioFile { source, expect, nominal: lower, preset };
+        let probe =
+            ScenarioFile { source, presets: presets.to_owned(), expect, nominal: lower, preset };
         probe.resolve(Draw::Lower)?;
         probe.resolve(Draw::Upper)?;
         let nominal = probe.resolve(Draw::Episode { seed: probe.nominal.seed, episode: 0 })?;
@@ -126,7 +144,7 @@ impl ScenarioFile {
             for (role, subject) in [("detector", &e.detector), ("than", &e.than)] {
                 let Some(subject) = subject else { continue };
                 let field = format!("expect[{idx}].{role}.preset");
-                let preset = read_preset(&self.source, &subject.preset, &field)?;
+                let preset = read_preset(&self.source, &self.presets, &subject.preset, &field)?;
                 preset.params(Draw::Lower)?;
                 preset.params(Draw::Upper)?;
             }
@@ -146,7 +164,7 @@ impl ScenarioFile {
     /// The detector preset `name` (as `perception.model.detector.preset` would name it), read
     /// beside this file.
     pub fn read_preset(&self, name: &str) -> Result<Preset, ScenarioError> {
-        read_preset(&self.source, name, "perception.model.detector.preset")
+        read_preset(&self.source, &self.presets, name, "perception.model.detector.preset")
     }
 
     /// The file's text and name, to locate later problems.
@@ -251,10 +269,9 @@ fn read_expectations(source: &Source) -> Result<Vec<Expectation>, ScenarioError>
     })
 }
 
-/// The preset file a detector names: `NAME` is `detectors/NAME.toml` beside the scenario file,
-/// a name ending in `.toml` a path relative to it.
-pub fn preset_path(scenario: &Path, preset: &str) -> std::path::PathBuf {
-    let dir = scenario.parent().unwrap_or(Path::new(""));
+/// The preset file a detector names: `NAME` is `detectors/NAME.toml` in `dir` (the scenario
+/// file's folder), a name ending in `.toml` a path relative to it.
+pub fn preset_path(dir: &Path, preset: &str) -> std::path::PathBuf {
     if preset.ends_with(".toml") {
         dir.join(preset)
     } else {
@@ -262,10 +279,15 @@ pub fn preset_path(scenario: &Path, preset: &str) -> std::path::PathBuf {
     }
 }
 
-/// Read the preset file `preset` names (beside `scenario`); a file that cannot be read is a
-/// problem of the scenario's `field`.
-fn read_preset(scenario: &Source, preset: &str, field: &str) -> Result<Preset, ScenarioError> {
-    let path = preset_path(Path::new(scenario.name()), preset);
+/// Read the preset file `preset` names (in `dir`); a file that cannot be read is a problem of
+/// the scenario's `field`.
+fn read_preset(
+    scenario: &Source,
+    dir: &Path,
+    preset: &str,
+    field: &str,
+) -> Result<Preset, ScenarioError> {
+    let path = preset_path(dir, preset);
     let text = std::fs::read_to_string(&path).map_err(|err| {
         ScenarioError::Invalid(vec![
             scenario.problem_at(field, format!("cannot read the preset {}: {err}", path.display())),

@@ -30,7 +30,37 @@ pub(crate) fn validate(scenario: &Scenario) -> Vec<FieldProblem> {
     check.non_negative("ground_truth.jitter_per_m", scenario.ground_truth.jitter_per_m);
     check.positive("ground_truth.points_cell", scenario.ground_truth.points_cell);
     vehicle(&mut check, "ego.vehicle", &scenario.ego.vehicle);
-    drive(&mut check, "ego.drive", &scenario.ego.drive, &lanes);
+    match (&scenario.ego.drive, &scenario.ego.trajectory) {
+        (Some(d), None) => drive(&mut check, "ego.drive", d, &lanes),
+        (None, Some(t)) => {
+            trajectory(&mut check, "ego.trajectory.samples", t);
+            let (first, last) = (t.samples.first(), t.samples.last());
+            let duration = scenario.timing.duration;
+            if first.is_some_and(|s| s[0] > 0.0) || last.is_some_and(|s| s[0] < duration) {
+                check.fail(
+                    "ego.trajectory.samples",
+                    format!(
+                        "the ego must be in the world from t = 0 to timing.duration ({duration}                          s): its samples span {} to {} s",
+                        first.map_or(0.0, |s| s[0]),
+                        last.map_or(0.0, |s| s[0])
+                    ),
+                );
+            }
+            if scenario.mode == crate::Mode::ClosedLoop {
+                check.fail(
+                    "ego.trajectory",
+                    "a replayed ego cannot react: closed loop needs an `ego.drive`",
+                );
+            }
+        }
+        (Some(_), Some(_)) => {
+            check.fail("ego.trajectory", "the ego has a `drive` or a `trajectory`, not both")
+        }
+        (None, None) => check.fail(
+            "ego",
+            "the ego needs a `drive` (a route and speed plan) or a `trajectory` (poses to replay)",
+        ),
+    }
     planner(&mut check, "ego.planner", &scenario.ego.planner);
     let mut ids = BTreeSet::new();
     for (idx, object) in scenario.objects.iter().enumerate() {
@@ -46,7 +76,11 @@ pub(crate) fn validate(scenario: &Scenario) -> Vec<FieldProblem> {
             check.positive(&format!("{at}.reaction"), follows.reaction);
             check.positive(&format!("{at}.max_decel"), follows.max_decel);
             match object.behaviour.drive() {
-                Some(drive) if drive.route.first() == scenario.ego.drive.route.first() => {}
+                Some(drive)
+                    if scenario
+                        .ego
+                        .drive()
+                        .is_some_and(|ego| drive.route.first() == ego.route.first()) => {}
                 _ => check.fail(
                     at,
                     "a follower of the ego drives a lane-based behaviour on the ego's route \
@@ -501,8 +535,13 @@ fn behaviour(
             if d.lane_changes.is_empty() {
                 check.fail(format!("{at}.lane_changes"), "needs at least one lane change");
             }
-            let ego_lanes: BTreeSet<&str> =
-                scenario.ego.drive.route.iter().map(String::as_str).collect();
+            let ego_lanes: BTreeSet<&str> = scenario
+                .ego
+                .drive()
+                .map_or(&[][..], |d| &d.route[..])
+                .iter()
+                .map(String::as_str)
+                .collect();
             if matches!(behaviour, Behaviour::CutIn(_))
                 && !d.lane_changes.iter().any(|change| ego_lanes.contains(change.to.as_str()))
             {
@@ -526,19 +565,20 @@ fn behaviour(
             check.lane(&format!("{at}.parked.lane"), &parked.lane, lanes);
             check.non_negative(&format!("{at}.parked.s"), parked.s);
         }
-        Behaviour::Trajectory(trajectory) => {
-            let at = format!("{at}.trajectory.samples");
-            if trajectory.samples.is_empty() {
-                check.fail(&at, "a trajectory needs at least one sample");
-            }
-            for (idx, pair) in trajectory.samples.windows(2).enumerate() {
-                if pair[1][0] <= pair[0][0] {
-                    check.fail(
-                        format!("{at}[{}][0]", idx + 1),
-                        format!("times must increase: {} after {}", pair[1][0], pair[0][0]),
-                    );
-                }
-            }
+        Behaviour::Trajectory(t) => trajectory(check, &format!("{at}.trajectory.samples"), t),
+    }
+}
+
+fn trajectory(check: &mut Check, at: &str, trajectory: &crate::actor::Trajectory) {
+    if trajectory.samples.is_empty() {
+        check.fail(at, "a trajectory needs at least one sample");
+    }
+    for (idx, pair) in trajectory.samples.windows(2).enumerate() {
+        if pair[1][0] <= pair[0][0] {
+            check.fail(
+                format!("{at}[{}][0]", idx + 1),
+                format!("times must increase: {} after {}", pair[1][0], pair[0][0]),
+            );
         }
     }
 }

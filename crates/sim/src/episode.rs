@@ -115,15 +115,26 @@ impl Episode {
         let closed = scenario.mode == Mode::ClosedLoop;
         // In closed loop the planner sets the speed: the drive gives the route, start and top
         // speed, and its scripted changes are not followed.
-        let mut ego_drive = scenario.ego.drive.clone();
-        if closed {
-            ego_drive.speed_changes.clear();
-            ego_drive.stops.clear();
-            ego_drive.stop_and_go = None;
-            ego_drive.lane_changes.clear();
-        }
-        match Follow::new(&road, &ego_drive, &ego_outline, horizon, "ego.drive") {
-            Ok(follow) => {
+        let ego_motion = match (&scenario.ego.drive, &scenario.ego.trajectory) {
+            (_, Some(trajectory)) => {
+                motion::samples(&road, trajectory, scenario.ego.vehicle.kind, "ego.trajectory")
+                    .map(Motion::Samples)
+            }
+            (Some(drive), None) => {
+                let mut ego_drive = drive.clone();
+                if closed {
+                    ego_drive.speed_changes.clear();
+                    ego_drive.stops.clear();
+                    ego_drive.stop_and_go = None;
+                    ego_drive.lane_changes.clear();
+                }
+                Follow::new(&road, &ego_drive, &ego_outline, horizon, "ego.drive")
+                    .map(Motion::Follow)
+            }
+            (None, None) => unreachable!("the reader refuses an ego without a drive"),
+        };
+        match ego_motion {
+            Ok(Motion::Follow(follow)) => {
                 let reached = follow.centre_s(horizon);
                 if reached > follow.route_length() {
                     let t = first_time_past(&follow, follow.route_length(), horizon);
@@ -142,6 +153,7 @@ impl Episode {
                     motion: Motion::Follow(follow),
                 });
             }
+            Ok(motion) => actors.push(Actor { id: "ego".to_owned(), outline: ego_outline, motion }),
             Err(problem) => problems.push(problem),
         }
         for (idx, object) in scenario.objects.iter().enumerate() {
@@ -198,7 +210,11 @@ impl Episode {
             ClosedLoop {
                 planner: scenario.ego.planner,
                 perception_every: frame_steps,
-                ego: (scenario.ego.drive.top_speed(), scenario.ego.drive.limits),
+                ego: scenario
+                    .ego
+                    .drive()
+                    .map(|d| (d.top_speed(), d.limits))
+                    .expect("the reader refuses closed loop without an ego drive"),
                 followers: scenario
                     .objects
                     .iter()

@@ -236,11 +236,16 @@ pub fn samples(
 }
 
 /// Linear interpolation of position, heading the short way round; `None` outside the samples.
+/// A time within 1e-9 s of the first or last sample is at it: step times are multiples of
+/// `dt` in floating point (14 x 0.05 s is 0.7000000000000001 s), and a recording that ends at
+/// 0.7 s must still be in the world then.
 fn interpolate(samples: &[(f64, Pose2)], t: f64) -> Option<Pose2> {
+    const SLACK_S: f64 = 1e-9;
     let (first, last) = (samples.first()?, samples.last()?);
-    if t < first.0 || t > last.0 {
+    if t < first.0 - SLACK_S || t > last.0 + SLACK_S {
         return None;
     }
+    let t = t.clamp(first.0, last.0);
     let idx = samples.partition_point(|(ts, _)| *ts <= t);
     if idx == samples.len() {
         return Some(last.1);
@@ -255,4 +260,25 @@ fn interpolate(samples: &[(f64, Pose2)], t: f64) -> Option<Pose2> {
         position: p0.position + (p1.position - p0.position) * w,
         theta: p0.theta + turn * w,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A recording from 0.1 s to 0.7 s is in the world at the step times that reach its ends
+    /// in floating point (14 x 0.05 = 0.7000000000000001), halfway between two samples at
+    /// the mean pose (heading the short way across +-pi), and gone beyond them.
+    #[test]
+    fn samples_hold_at_their_ends_and_interpolate_between() {
+        let samples = [(0.1, Pose2::new(0.0, 0.0, 3.0)), (0.7, Pose2::new(6.0, 3.0, -3.0))];
+        let end = interpolate(&samples, 14.0 * 0.05).expect("in the world at its last sample");
+        assert_eq!((end.position.x, end.position.y, end.theta), (6.0, 3.0, -3.0));
+        assert!(interpolate(&samples, 2.0 * 0.05).is_some(), "and at its first");
+        let mid = interpolate(&samples, 0.4).unwrap();
+        assert!((mid.position.x - 3.0).abs() < 1e-12 && (mid.position.y - 1.5).abs() < 1e-12);
+        // From 3 rad to -3 rad the short way is +0.283 rad through pi: halfway, 3.1416.
+        assert!((mid.theta - (3.0 + (2.0 * PI - 6.0) / 2.0)).abs() < 1e-12, "{}", mid.theta);
+        assert!(interpolate(&samples, 0.05).is_none() && interpolate(&samples, 0.75).is_none());
+    }
 }
