@@ -1,7 +1,7 @@
 //! The CommonRoad reader against the official `commonroad-io` package (pinned in the test
 //! venv) on every recorded file of `../shared/real-scenarios`: the same time step, lanelets
 //! (ids, bound vertices, links), obstacles (ids, rectangles, every state's time step,
-//! position and orientation to 1e-9) and planning problems.
+//! position and orientation to 1e-9) and planning problems (ids and goals).
 
 use crate::support::{python::python, real_scenarios, root};
 use egolab_commonroad::{Obstacle, read};
@@ -30,6 +30,43 @@ fn same_obstacles(ours: &[Obstacle], theirs: &Value, what: &str) {
             close(s.position.x, &e[1], &format!("{at} x"));
             close(s.position.y, &e[2], &format!("{at} y"));
             close(s.orientation, &e[3], &format!("{at} orientation"));
+        }
+    }
+}
+
+/// Goal states: time steps, velocity and orientation intervals, and the area (lanelet ids,
+/// or rectangles' centre, length, width and orientation), all to 1e-9.
+fn same_goals(ours: &[egolab_commonroad::Goal], theirs: &Value, what: &str) {
+    let theirs = theirs.as_array().unwrap();
+    assert_eq!(ours.len(), theirs.len(), "{what}: goals");
+    let interval = |ours: Option<[f64; 2]>, theirs: &Value, part: &str| match ours {
+        None => assert!(theirs.is_null(), "{what} {part}: {theirs}"),
+        Some([a, b]) => {
+            close(a, &theirs[0], &format!("{what} {part} start"));
+            close(b, &theirs[1], &format!("{what} {part} end"));
+        }
+    };
+    for (g, t) in ours.iter().zip(theirs) {
+        interval(g.time.map(|[a, b]| [a as f64, b as f64]), &t["time"], "time");
+        interval(g.velocity, &t["velocity"], "velocity");
+        interval(g.orientation, &t["orientation"], "orientation");
+        match &g.area {
+            Some(egolab_commonroad::GoalArea::Lanelets(ids)) => {
+                let mut ids = ids.clone();
+                ids.sort_unstable();
+                assert_eq!(serde_json::json!(ids), t["lanelets"], "{what}");
+            }
+            Some(egolab_commonroad::GoalArea::Rectangles(rects)) => {
+                let expected = t["rectangles"].as_array().unwrap();
+                assert_eq!(rects.len(), expected.len(), "{what}: rectangles");
+                for (r, e) in rects.iter().zip(expected) {
+                    let values = [r.centre.x, r.centre.y, r.length, r.width, r.orientation];
+                    for (k, v) in values.into_iter().enumerate() {
+                        close(v, &e[k], &format!("{what} rectangle [{k}]"));
+                    }
+                }
+            }
+            None => assert!(t["lanelets"].is_null() && t["rectangles"].is_null(), "{what}"),
         }
     }
 }
@@ -78,6 +115,9 @@ fn the_reader_agrees_with_commonroad_io_on_every_recorded_file() {
         same_obstacles(&ours.static_obstacles, &theirs["static"], &name);
         let problems: Vec<i64> = ours.planning_problems.iter().map(|p| p.id).collect();
         assert_eq!(serde_json::json!(problems), theirs["planning_problems"], "{name}");
+        for (p, goals) in ours.planning_problems.iter().zip(theirs["goals"].as_array().unwrap()) {
+            same_goals(&p.goals, goals, &format!("{name} planning problem {}", p.id));
+        }
     }
     // Both formats are among them.
     assert!(versions.contains(&egolab_commonroad::Version::V2018b));

@@ -6,7 +6,8 @@
 //! # Choices
 //! - Only what egolab uses is read: the time step, lanelets (bounds and links), obstacles
 //!   (type, rectangle shape, initial state and trajectory: position, orientation, time step,
-//!   velocity where given) and planning problems (initial state). Other elements are skipped.
+//!   velocity where given) and planning problems (initial state; goals: time, rectangles or
+//!   lanelets, velocity and orientation intervals). Other elements are skipped.
 //! - A state's values must be exact (`<exact>`); an obstacle's shape must be a rectangle (the
 //!   NGSIM files' only kind). Anything else is an error naming the file, line and element.
 
@@ -104,13 +105,50 @@ pub struct State {
     pub velocity: Option<f64>,
 }
 
-/// A planning problem: where the vehicle to plan for starts.
+/// A planning problem: where the vehicle to plan for starts, and the goals it may reach.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlanningProblem {
     /// Its id.
     pub id: i64,
     /// Its initial state.
     pub initial_state: State,
+    /// Its goal states, in file order (reaching any one is success).
+    pub goals: Vec<Goal>,
+}
+
+/// A goal state: every part is optional, and all the given parts must hold at once.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Goal {
+    /// Time steps `[start, end]`.
+    pub time: Option<[i64; 2]>,
+    /// Where.
+    pub area: Option<GoalArea>,
+    /// Speed interval, m/s.
+    pub velocity: Option<[f64; 2]>,
+    /// Heading interval, radians.
+    pub orientation: Option<[f64; 2]>,
+}
+
+/// Where a goal is.
+#[derive(Clone, Debug, PartialEq)]
+pub enum GoalArea {
+    /// Inside any of these rectangles.
+    Rectangles(Vec<Rectangle>),
+    /// On any of these lanelets.
+    Lanelets(Vec<i64>),
+}
+
+/// An oriented rectangle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rectangle {
+    /// Its centre, metres.
+    pub centre: Vec2,
+    /// Along its orientation, metres.
+    pub length: f64,
+    /// Across it, metres.
+    pub width: f64,
+    /// Radians (0 where the file gives none).
+    pub orientation: f64,
 }
 
 /// A file that is not a CommonRoad scenario egolab can read.

@@ -1,7 +1,8 @@
 //! The reader: a real XML parser (roxmltree) and a walk over the elements egolab uses.
 
 use crate::{
-    Adjacent, CommonRoad, CommonRoadError, Lanelet, Obstacle, PlanningProblem, State, Version,
+    Adjacent, CommonRoad, CommonRoadError, Goal, GoalArea, Lanelet, Obstacle, PlanningProblem,
+    Rectangle, State, Version,
 };
 use egolab_geom::Vec2;
 use roxmltree::{Document, Node};
@@ -139,6 +140,11 @@ impl<'a, 'd> Reader<'a, 'd> {
                 "planningProblem" => out.planning_problems.push(PlanningProblem {
                     id: self.attribute(node, "id")?,
                     initial_state: self.state(self.child(node, "initialState")?)?,
+                    goals: node
+                        .children()
+                        .filter(|c| c.has_tag_name("goalState"))
+                        .map(|g| self.goal(g))
+                        .collect::<Result<_, _>>()?,
                 }),
                 _ => {}
             }
@@ -220,6 +226,80 @@ impl<'a, 'd> Reader<'a, 'd> {
             width: self.number(self.child(rectangle, "width")?)?,
             initial_state: self.state(self.child(node, "initialState")?)?,
             trajectory,
+        })
+    }
+
+    /// `<name>` of `node` as an interval: `<intervalStart>`/`<intervalEnd>`, or an `<exact>`
+    /// value as a point interval; `None` when absent.
+    fn interval(
+        &self,
+        node: Node<'_, '_>,
+        name: &str,
+    ) -> Result<Option<[f64; 2]>, CommonRoadError> {
+        let Some(value) = node.children().find(|c| c.has_tag_name(name)) else {
+            return Ok(None);
+        };
+        if let Some(exact) = value.children().find(|c| c.has_tag_name("exact")) {
+            let v = self.number(exact)?;
+            return Ok(Some([v, v]));
+        }
+        let start = self.number(self.child(value, "intervalStart")?)?;
+        let end = self.number(self.child(value, "intervalEnd")?)?;
+        if start > end {
+            return Err(self.error(value, format!("interval start {start} after its end {end}")));
+        }
+        Ok(Some([start, end]))
+    }
+
+    fn goal(&self, node: Node<'_, '_>) -> Result<Goal, CommonRoadError> {
+        let time = match self.interval(node, "time")? {
+            Some([a, b]) if a.fract() == 0.0 && b.fract() == 0.0 => Some([a as i64, b as i64]),
+            Some(_) => {
+                return Err(self.error(self.child(node, "time")?, "expected whole time steps"));
+            }
+            None => None,
+        };
+        let area = match node.children().find(|c| c.has_tag_name("position")) {
+            None => None,
+            Some(position) => {
+                let lanelets: Vec<i64> = position
+                    .children()
+                    .filter(|c| c.has_tag_name("lanelet"))
+                    .map(|l| self.attribute(l, "ref"))
+                    .collect::<Result<_, _>>()?;
+                let rectangles: Vec<Rectangle> = position
+                    .children()
+                    .filter(|c| c.has_tag_name("rectangle"))
+                    .map(|r| {
+                        Ok(Rectangle {
+                            centre: self.point(self.child(r, "center")?)?,
+                            length: self.number(self.child(r, "length")?)?,
+                            width: self.number(self.child(r, "width")?)?,
+                            orientation: match r.children().find(|c| c.has_tag_name("orientation"))
+                            {
+                                Some(o) => self.number(o)?,
+                                None => 0.0,
+                            },
+                        })
+                    })
+                    .collect::<Result<_, _>>()?;
+                Some(match (lanelets.is_empty(), rectangles.is_empty()) {
+                    (false, true) => GoalArea::Lanelets(lanelets),
+                    (true, false) => GoalArea::Rectangles(rectangles),
+                    _ => {
+                        return Err(self.error(
+                            position,
+                            "expected <rectangle>s or <lanelet>s (other shapes are not read)",
+                        ));
+                    }
+                })
+            }
+        };
+        Ok(Goal {
+            time,
+            area,
+            velocity: self.interval(node, "velocity")?,
+            orientation: self.interval(node, "orientation")?,
         })
     }
 
