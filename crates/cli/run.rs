@@ -91,7 +91,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<u8> {
 
 /// `egolab calibrate`: the report, exit code 1 when a check fails.
 pub fn calibrate(scenario: &Path, episodes: Option<u64>, out: Option<&Path>) -> anyhow::Result<u8> {
-    let file = ScenarioFile::load(scenario)?;
+    let file = Import::default().load(scenario)?;
     let calibration =
         egolab_study::calibration::calibrate(&file, episodes).map_err(unwrap_scenario)?;
     let text =
