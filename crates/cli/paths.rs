@@ -62,7 +62,7 @@ impl Import {
     }
 
     /// The egolab scenario (TOML text) of the CommonRoad file at `path`.
-    pub fn scenario_toml(&self, path: &Path) -> anyhow::Result<String> {
+    fn scenario_toml(&self, path: &Path) -> anyhow::Result<String> {
         let cr = egolab_commonroad::read(path)?;
         let default = Settings::default();
         let settings = self.settings.as_ref().map_or(&default, |(_, s)| s);

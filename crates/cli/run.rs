@@ -13,17 +13,31 @@ use crate::paths::Import;
 
 /// `egolab import`: a CommonRoad file as an egolab scenario, checked, then written.
 pub fn import(args: &ImportArgs) -> anyhow::Result<u8> {
+    if args.file.extension().is_none_or(|x| x != "xml") {
+        return Err(exit::BadInput {
+            message: format!(
+                "{}: egolab import reads CommonRoad files (*.xml)",
+                args.file.display()
+            ),
+            details: vec![],
+            hint: Some("an egolab scenario (*.toml) is already one".to_owned()),
+        }
+        .into());
+    }
     let import = Import::new(args.commonroad.with.as_deref(), args.commonroad.ego())?;
+    // Loading checks the scenario; its source is the text to write.
     let file = import.load(&args.file)?;
-    let text = import.scenario_toml(&args.file)?;
-    output::emit(Some(&args.out), |w| w.write_all(text.as_bytes()))?;
+    output::emit(Some(&args.out), |w| w.write_all(file.source().text().as_bytes()))?;
+    let scenario = file.resolve(egolab_scenario::Draw::Lower)?;
     eprintln!(
-        "egolab: wrote {} ({} objects, {} s, {} episodes); run it with `egolab run {} --out DIR`",
+        "egolab: wrote {} ({} objects, {} s, {} episodes); run it with `egolab run {} --out DIR` \
+         (it reads its presets from {})",
         args.out.display(),
-        file.resolve(egolab_scenario::Draw::Lower)?.objects.len(),
-        file.resolve(egolab_scenario::Draw::Lower)?.timing.duration,
+        scenario.objects.len(),
+        scenario.timing.duration,
         file.episodes(),
-        args.out.display()
+        args.out.display(),
+        args.out.parent().unwrap_or(Path::new("")).join("detectors").display()
     );
     Ok(exit::OK)
 }
