@@ -295,3 +295,64 @@ fn a_reflectivity_outside_0_to_1_is_located() {
         "must be in (0, 1], found 1.5",
     );
 }
+
+/// The ego's drive in BASE, and a replayed one instead: 10 m to 60 m along lane "a" over the
+/// run's 10 s.
+const DRIVE: &str = "drive = { route = [\"a\", \"b\"], speed = 5 }";
+const REPLAY: &str = "trajectory = { samples = [[0, 10, 0, 0], [10, 60, 0, 0]] }";
+
+#[test]
+fn a_replayed_ego_moves_along_its_samples() {
+    let dir = scratch("replayed-ego");
+    std::fs::write(dir.join("replay.toml"), BASE.replacen(DRIVE, REPLAY, 1)).unwrap();
+    let out = egolab(&dir, &["run", "replay.toml", "--out", "out"]);
+    assert!(out.status.success(), "{}", text(&out).1);
+    let frames: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("out/frames.json")).unwrap())
+            .unwrap();
+    let frame = frames["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["id"].as_str().unwrap().ends_with("/t5.00"))
+        .unwrap();
+    // Halfway through the samples: 10 + 50 / 2 = 35 m; 2 s later 45 m; the last pose at 10 s
+    // (5 s ahead), where the replay ends.
+    let poses = frame["ego"]["poses"].as_array().unwrap();
+    let x = |k: usize| poses[k]["x"].as_f64().unwrap();
+    assert!((x(0) - 35.0).abs() < 1e-9 && (x(4) - 45.0).abs() < 1e-9, "{poses:?}");
+    assert_eq!(poses.last().unwrap()["t"], 5.0);
+}
+
+#[test]
+fn a_replayed_ego_that_is_not_there_throughout_is_located() {
+    rejects(
+        DRIVE,
+        "trajectory = { samples = [[0, 10, 0, 0], [6, 40, 0, 0]] }",
+        "9:26: ego.trajectory.samples: ",
+        "the ego must be in the world from t = 0 to timing.duration (10 s): its samples span 0 to 6 s",
+    );
+}
+
+#[test]
+fn a_replayed_ego_off_the_road_is_located() {
+    rejects(
+        DRIVE,
+        "trajectory = { samples = [[0, 10, 0, 0], [10, 60, 30, 0]] }",
+        "9:42: ego.trajectory.samples[1]: ",
+        "leaves the road",
+    );
+}
+
+#[test]
+fn an_ego_with_a_drive_and_a_trajectory_or_replayed_in_closed_loop_is_located() {
+    rejects(
+        DRIVE,
+        &format!("{DRIVE}\n{REPLAY}"),
+        "10:1: ego.trajectory: ",
+        "the ego has a `drive` or a `trajectory`, not both",
+    );
+    let head = &BASE[..BASE.find(DRIVE).unwrap() + DRIVE.len()];
+    let closed = format!("mode = \"closed-loop\"\n{}", head.replacen(DRIVE, REPLAY, 1));
+    rejects(head, &closed, "10:1: ego.trajectory: ", "closed loop needs an `ego.drive`");
+}

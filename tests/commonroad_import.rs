@@ -344,3 +344,30 @@ fn a_study_runs_on_a_folder_of_recordings() {
         }
     }
 }
+
+/// A replayed ego recorded for less time than its neighbours (US101-4_1's obstacle 389: steps
+/// 0 to 60, while others run to 100): a frame every 0.1 s of its 6 s, and every ground truth's
+/// poses end where the ego's do (they are the first of the ego's times, as
+/// `egolab.frames/1` requires).
+#[test]
+fn neighbours_that_outlive_a_replayed_ego_are_cut_at_its_end() {
+    let Some(files) = real_scenarios() else { return };
+    let file = file_named(&files, "USA_US101-4_1_T-1");
+    let dir = scratch("commonroad-short-ego");
+    let args = ["run", file.to_str().unwrap(), "--ego-obstacle", "389", "--episodes", "1"];
+    let out = egolab(&dir, &[&args[..], &["--out", "d"]].concat());
+    assert!(out.status.success(), "{:?}", text(&out));
+    let frames = json(&dir.join("d/frames.json"));
+    let frames = frames["frames"].as_array().unwrap();
+    assert_eq!(frames.len(), 61);
+    let mut cut = 0;
+    for frame in frames {
+        let ego = frame["ego"]["poses"].as_array().unwrap().len();
+        for gt in frame["ground_truth"].as_array().unwrap() {
+            let n = gt["poses"].as_array().unwrap().len();
+            assert!(n <= ego, "{}: {} has {n} poses, the ego {ego}", frame["id"], gt["id"]);
+            cut += usize::from(n == ego);
+        }
+    }
+    assert!(cut > 100, "objects alive to the ego's end: {cut}");
+}

@@ -40,7 +40,7 @@ pub(crate) fn validate(scenario: &Scenario) -> Vec<FieldProblem> {
                 check.fail(
                     "ego.trajectory.samples",
                     format!(
-                        "the ego must be in the world from t = 0 to timing.duration ({duration}                          s): its samples span {} to {} s",
+                        "the ego must be in the world from t = 0 to timing.duration ({duration} s): its samples span {} to {} s",
                         first.map_or(0.0, |s| s[0]),
                         last.map_or(0.0, |s| s[0])
                     ),

@@ -90,6 +90,13 @@ pub fn episode_frames(
                     .collect()
             };
             let ego_poses = future(0);
+            // A ground truth lists the first of the ego's times (egolab.frames/1): one that
+            // outlives a replayed ego is cut where the ego's recording ends.
+            let object_future = |user: usize| {
+                let mut poses = future(user);
+                poses.truncate(ego_poses.len());
+                poses
+            };
             let boundary = |user: usize| match &aggregated {
                 None => episode.actors[user].outline.polygon.vertices(),
                 Some(points) => &points[user][..],
@@ -100,7 +107,7 @@ pub fn episode_frames(
                 record,
                 &labeller,
                 (step, frame_idx),
-                Labels { future: &future, boundary: &boundary },
+                Labels { future: &object_future, boundary: &boundary },
                 &mut counts,
             );
             let (ground_truth, detections) = (seen.ground_truth, seen.detections);
