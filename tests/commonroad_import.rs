@@ -32,10 +32,10 @@ fn state_at(obstacle: &Value, step: i64) -> Option<&Value> {
     obstacle["states"].as_array().unwrap().iter().find(|s| s[0] == step)
 }
 
-/// The default ego as the importer documents it, worked out from the oracle's states: of the
-/// dynamic obstacles with a trajectory, those from the earliest first step to the latest
-/// last step they reach, the nearest to the planning problem's start.
-fn expected_ego(theirs: &Value) -> i64 {
+/// The vehicles a recording can be replayed along, as the importer documents them, worked
+/// out from the oracle's states: the dynamic obstacles with a trajectory from the earliest
+/// first step to the latest last step any of those reach.
+fn replayable(theirs: &Value) -> Vec<&Value> {
     let moving: Vec<&Value> = theirs["dynamic"]
         .as_array()
         .unwrap()
@@ -45,17 +45,21 @@ fn expected_ego(theirs: &Value) -> i64 {
     let first = |o: &Value| o["states"][0][0].as_i64().unwrap();
     let last = |o: &Value| o["states"].as_array().unwrap().last().unwrap()[0].as_i64().unwrap();
     let earliest = moving.iter().map(|o| first(o)).min().unwrap();
-    let from_start: Vec<&&Value> = moving.iter().filter(|o| first(o) == earliest).collect();
+    let from_start: Vec<&Value> = moving.into_iter().filter(|o| first(o) == earliest).collect();
     let longest = from_start.iter().map(|o| last(o)).max().unwrap();
+    from_start.into_iter().filter(|o| last(o) == longest).collect()
+}
+
+/// The default ego: of the replayable vehicles, the nearest to the planning problem's start.
+fn expected_ego(theirs: &Value) -> i64 {
     let start = &theirs["planning_starts"][0];
     let (sx, sy) = (start[0].as_f64().unwrap(), start[1].as_f64().unwrap());
     let distance = |o: &Value| {
         let s = &o["states"][0];
         (s[1].as_f64().unwrap() - sx).hypot(s[2].as_f64().unwrap() - sy)
     };
-    from_start
+    replayable(theirs)
         .into_iter()
-        .filter(|o| last(o) == longest)
         .min_by(|a, b| distance(a).total_cmp(&distance(b)))
         .map(|o| o["id"].as_i64().unwrap())
         .unwrap()
@@ -217,7 +221,7 @@ fn bad_settings_and_choices_are_located_errors() {
         ),
         (
             "[commonroad]\nego = 2.5\n",
-            "settings.toml:2:1: commonroad.ego: expected \"auto\", \"planning-problem\" or an obstacle id, found 2.5",
+            "settings.toml:2:1: commonroad.ego: expected \"auto\", \"every\", \"planning-problem\" or an obstacle id, found 2.5",
         ),
         ("[commonroad]\negg = 1\n", "settings.toml:2:1: commonroad.egg: unknown field"),
         ("seed = \n", "settings.toml:1:8: settings:"),
@@ -306,36 +310,54 @@ fn the_planning_problems_vehicle_drives_in_closed_loop() {
     assert!(turn.abs() < 0.2, "heading off by {turn}");
 }
 
-/// `egolab study FOLDER` takes a folder of recordings: each file's provenance (its SHA-256,
-/// as `sha256sum` gives it), and Fig. 3's curve has no case beyond the longest recording.
+/// `egolab study FOLDER` takes a folder of recordings and replays every vehicle recorded
+/// throughout each of them as the ego in turn: a scenario each, named `FILE-egoID`, with the
+/// file's SHA-256 (as `sha256sum` gives it) and two episodes; Fig. 3's curve has no case
+/// beyond the longest recording. (A folder of links to two of the files, to keep it short.)
 #[test]
-fn a_study_runs_on_a_folder_of_recordings() {
+fn a_study_of_a_folder_replays_every_recorded_vehicle() {
     let Some(files) = real_scenarios() else { return };
-    let folder = files[0].parent().unwrap();
+    let chosen = [file_named(&files, "USA_Peach-4_8_T-1"), file_named(&files, "USA_US101-3_3_T-1")];
     let dir = scratch("commonroad-study");
-    let args = ["study", folder.to_str().unwrap(), "--episodes", "1", "--out", "r", "-q"];
-    let out = egolab(&dir, &[&args[..], &["--presets", "pvrcnn-like", "--shapes", "box"]].concat());
+    let folder = dir.join("recordings");
+    std::fs::create_dir_all(&folder).unwrap();
+    for file in &chosen {
+        std::os::unix::fs::symlink(file, folder.join(file.file_name().unwrap())).unwrap();
+    }
+    let args = ["study", "recordings", "--out", "r", "-q", "--presets", "pvrcnn-like"];
+    let out = egolab(&dir, &[&args[..], &["--shapes", "box"]].concat());
     assert!(out.status.success(), "{:?}", text(&out));
     let results = json(&dir.join("r/results.json"));
     let provenance = results["provenance"]["scenarios"].as_array().unwrap();
-    assert_eq!(provenance.len(), files.len());
-    for (p, file) in provenance.iter().zip(&files) {
-        assert_eq!(p["path"], file.to_str().unwrap());
+    let reference = reference(&chosen);
+    let mut expected = Vec::new();
+    let mut longest: f64 = 0.0;
+    for file in &chosen {
+        let theirs = &reference[file.to_str().unwrap()];
+        let stem = file.file_stem().unwrap().to_str().unwrap();
         let sum = Command::new("sha256sum").arg(file).output().unwrap();
-        let sum = String::from_utf8_lossy(&sum.stdout);
-        assert_eq!(p["sha256"], sum.split_whitespace().next().unwrap(), "{}", file.display());
+        let sum =
+            String::from_utf8_lossy(&sum.stdout).split_whitespace().next().unwrap().to_owned();
+        let mut ids: Vec<i64> =
+            replayable(theirs).iter().map(|o| o["id"].as_i64().unwrap()).collect();
+        ids.sort_unstable();
+        assert!(ids.len() > 1, "{stem}: {ids:?}");
+        let path = format!("recordings/{}", file.file_name().unwrap().to_str().unwrap());
+        expected
+            .extend(ids.iter().map(|id| (path.clone(), format!("{stem}-ego{id}"), sum.clone())));
+        let o = replayable(theirs)[0];
+        let last = o["states"].as_array().unwrap().last().unwrap()[0].as_f64().unwrap();
+        longest = longest.max(last * theirs["dt"].as_f64().unwrap());
     }
-    let reference = reference(&files);
-    let longest = files
+    let got: Vec<(String, String, String)> = provenance
         .iter()
-        .map(|f| {
-            let theirs = &reference[f.to_str().unwrap()];
-            let dt = theirs["dt"].as_f64().unwrap();
-            let ego = expected_ego(theirs);
-            let o = theirs["dynamic"].as_array().unwrap().iter().find(|o| o["id"] == ego).unwrap();
-            o["states"].as_array().unwrap().last().unwrap()[0].as_f64().unwrap() * dt
+        .map(|p| {
+            assert_eq!(p["episodes"], 2, "{p}");
+            let s = |k: &str| p[k].as_str().unwrap().to_owned();
+            (s("path"), s("name"), s("sha256"))
         })
-        .fold(0.0, f64::max);
+        .collect();
+    assert_eq!(got, expected);
     let curve = results["tables"]["fig3_curves"].as_array().unwrap();
     assert!(curve.iter().any(|r| r["tp"].as_u64().unwrap() > 0), "collision cases exist");
     for row in curve {
@@ -343,6 +365,20 @@ fn a_study_runs_on_a_folder_of_recordings() {
             assert_eq!(row["pair_times"], 0, "{row}");
         }
     }
+}
+
+/// `ego = "every"` is for studies: a command that runs one scenario says so.
+#[test]
+fn every_vehicle_is_for_studies() {
+    let Some(files) = real_scenarios() else { return };
+    let dir = scratch("commonroad-every");
+    std::fs::write(dir.join("settings.toml"), "[commonroad]\nego = \"every\"\n").unwrap();
+    let xml = file_named(&files, "USA_US101-3_3_T-1");
+    let args = ["run", xml.to_str().unwrap(), "--with", "settings.toml", "--out", "o"];
+    let out = egolab(&dir, &args);
+    let (_, stderr) = text(&out);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("ego = \"every\" makes 12 scenarios"), "{stderr}");
 }
 
 /// A replayed ego recorded for less time than its neighbours (US101-4_1's obstacle 389: steps

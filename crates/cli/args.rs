@@ -118,7 +118,7 @@ pub enum SchemaFormat {
 pub struct CommonRoadArgs {
     /// Settings for CommonRoad files: a TOML file with any scenario field but `road` and
     /// `objects` (perception model, lidar, timing, episodes, seed, expectations, ...) and
-    /// `[commonroad] ego = "auto" | "planning-problem" | ID`; preset names are read from
+    /// `[commonroad] ego = "auto" | "every" | "planning-problem" | ID`; preset names are read from
     /// `detectors/` beside it. Without it: 10 episodes of pvrcnn-like boxes, default lidar,
     /// presets from scenarios/detectors/.
     #[arg(long = "with", value_name = "SETTINGS.toml")]
@@ -218,7 +218,8 @@ pub struct CheckArgs {
 #[derive(Debug, Args)]
 pub struct StudyArgs {
     /// Scenario files, or folders whose *.toml files (and CommonRoad *.xml files: recorded
-    /// traffic) to run (default: the built-in set).
+    /// traffic, each replayed along every vehicle recorded throughout it, a scenario each) to
+    /// run (default: the built-in set).
     #[arg(value_name = "SCENARIO")]
     pub scenarios: Vec<PathBuf>,
     #[command(flatten)]

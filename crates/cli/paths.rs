@@ -61,12 +61,14 @@ impl Import {
         Ok(Import { settings, ego })
     }
 
-    /// The egolab scenario (TOML text) of the CommonRoad file at `path`.
-    fn scenario_toml(&self, path: &Path) -> anyhow::Result<String> {
+    /// The egolab scenarios (TOML text) of the CommonRoad file at `path`, with `default` as
+    /// the ego unless the flags or the settings choose.
+    fn scenarios_toml(&self, path: &Path, default: Ego) -> anyhow::Result<Vec<String>> {
         let cr = egolab_commonroad::read(path)?;
-        let default = Settings::default();
-        let settings = self.settings.as_ref().map_or(&default, |(_, s)| s);
-        Ok(egolab_commonroad::scenario_toml(&cr, &path.display().to_string(), settings, self.ego)?)
+        let fallback = Settings::default();
+        let settings = self.settings.as_ref().map_or(&fallback, |(_, s)| s);
+        let file = path.display().to_string();
+        Ok(egolab_commonroad::scenarios_toml(&cr, &file, settings, self.ego, default)?)
     }
 
     /// Where the presets the scenario names are read: `detectors/` beside the settings file,
@@ -84,18 +86,43 @@ impl Import {
     }
 
     /// Read the scenario at `path`: an egolab file as it is, a CommonRoad file (`*.xml`)
-    /// converted with these settings (its problems then name the file it came from).
+    /// converted with these settings (its problems then name the file it came from), its ego
+    /// the one vehicle [`Ego::Auto`] picks unless chosen.
     pub fn load(&self, path: &Path) -> anyhow::Result<ScenarioFile> {
         if path.extension().is_none_or(|x| x != "xml") {
             return Ok(ScenarioFile::load(path)?);
         }
-        let text = self.scenario_toml(path)?;
-        let with = self.settings.as_ref().map(|(p, _)| format!(" --with {}", p.display()));
-        ScenarioFile::from_source_with_presets(
-            Source::new(path.display().to_string(), text),
-            &self.presets(),
-        )
-        .map_err(|err| {
+        let mut texts = self.scenarios_toml(path, Ego::Auto)?;
+        if texts.len() > 1 {
+            return Err(exit::BadInput {
+                message: format!(
+                    "{}: ego = \"every\" makes {} scenarios, one per recorded vehicle; this \
+                     command runs one",
+                    path.display(),
+                    texts.len()
+                ),
+                details: vec![],
+                hint: Some("name one with --ego-obstacle ID, or run `egolab study`".to_owned()),
+            }
+            .into());
+        }
+        self.file_of(path, texts.remove(0))
+    }
+
+    /// Every scenario at `path`: an egolab file, or those of a CommonRoad file with `default`
+    /// as the ego unless chosen ([`Ego::Every`]: one per recorded vehicle, for a study).
+    pub fn load_all(&self, path: &Path, default: Ego) -> anyhow::Result<Vec<ScenarioFile>> {
+        if path.extension().is_none_or(|x| x != "xml") {
+            return Ok(vec![ScenarioFile::load(path)?]);
+        }
+        self.scenarios_toml(path, default)?.into_iter().map(|t| self.file_of(path, t)).collect()
+    }
+
+    /// The scenario `text` made from the CommonRoad file at `path`, checked.
+    fn file_of(&self, path: &Path, text: String) -> anyhow::Result<ScenarioFile> {
+        let source = Source::new(path.display().to_string(), text);
+        ScenarioFile::from_source_with_presets(source, &self.presets()).map_err(|err| {
+            let with = self.settings.as_ref().map(|(p, _)| format!(" --with {}", p.display()));
             anyhow::Error::new(err).context(format!(
                 "{} as a scenario is invalid (the lines are those of `egolab import {}{} --out FILE`)",
                 path.display(),

@@ -19,7 +19,10 @@ pub fn study(args: &StudyArgs) -> anyhow::Result<u8> {
     for path in &paths {
         let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
         let sha256: String = Sha256::digest(&bytes).iter().map(|b| format!("{b:02x}")).collect();
-        files.push((import.load(path)?, sha256));
+        // A study of recorded traffic replays every vehicle recorded throughout, in turn.
+        for file in import.load_all(path, egolab_commonroad::Ego::Every)? {
+            files.push((file, sha256.clone()));
+        }
     }
     let inputs: Vec<(&ScenarioFile, &str)> = files.iter().map(|(f, h)| (f, h.as_str())).collect();
     let configurations = configurations(&args.presets, &args.shapes);

@@ -17,13 +17,14 @@
 //!   one nearest the planning problem's start), replayed open loop. `Ego::Obstacle` replays a
 //!   named one; `Ego::PlanningProblem` starts a sedan at the planning problem's initial state
 //!   and lets the egolab planner drive it (closed loop) along its lanelet and the straightest
-//!   successors.
+//!   successors. `Ego::Every` makes one scenario per vehicle `Ego::Auto` chooses among.
 //! - Time 0 is the ego's first time step; samples before it are dropped. The run lasts as
 //!   long as the replayed ego is recorded (in closed loop: as long as any obstacle is), so
 //!   late frames have short futures and the metrics' curves stop at the file's horizon.
 //! - Settings (`--with settings.toml`) are merged over these defaults, table by table: any
 //!   scenario field but `road` and `objects` (which come from the file), and
-//!   `[commonroad] ego = "auto" | "planning-problem" | ID`. Defaults: 10 episodes, seed 0, the
+//!   `[commonroad] ego = "auto" | "every" | "planning-problem" | ID`. Defaults: 10 episodes (2 a
+//!   vehicle with `Ego::Every`), seed 0, the
 //!   `pvrcnn-like` box detector, the default lidar and timing.
 
 use crate::{CommonRoad, CommonRoadError, Lanelet, Obstacle, State};
@@ -36,6 +37,9 @@ pub enum Ego {
     /// The recorded vehicle present for the whole recording (the longest-lived; ties: nearest
     /// to the planning problem's start), replayed.
     Auto,
+    /// Each of the recorded vehicles [`Ego::Auto`] chooses among, in turn: one scenario each
+    /// (`NAME-egoID`), for a study of every real trajectory the file holds.
+    Every,
     /// This recorded obstacle, replayed.
     Obstacle(i64),
     /// The planning problem's vehicle, driven by the egolab planner (closed loop).
@@ -90,6 +94,7 @@ impl Settings {
             if let Some(choice) = cr.remove("ego") {
                 ego = Some(match choice {
                     Value::String(s) if s == "auto" => Ego::Auto,
+                    Value::String(s) if s == "every" => Ego::Every,
                     Value::String(s) if s == "planning-problem" => Ego::PlanningProblem,
                     Value::Integer(id) => Ego::Obstacle(id),
                     other => {
@@ -97,8 +102,8 @@ impl Settings {
                             key_span(text, "ego"),
                             "commonroad.ego",
                             format!(
-                                "expected \"auto\", \"planning-problem\" or an obstacle id, \
-                                 found {other}"
+                                "expected \"auto\", \"every\", \"planning-problem\" or an \
+                                 obstacle id, found {other}"
                             ),
                         ));
                     }
@@ -154,15 +159,43 @@ fn key_span(text: &str, key: &str) -> Option<std::ops::Range<usize>> {
     None
 }
 
-/// The egolab scenario (a TOML document) of `cr`, read from `file`, with `settings` over the
-/// defaults and `ego` (else the settings', else [`Ego::Auto`]).
-pub fn scenario_toml(
+/// The egolab scenarios (TOML documents) of `cr`, read from `file`, with `settings` over the
+/// defaults and `ego` (else the settings', else `default`): one, or with [`Ego::Every`] one
+/// per vehicle it replays in turn, in id order.
+pub fn scenarios_toml(
     cr: &CommonRoad,
     file: &str,
     settings: &Settings,
     ego: Option<Ego>,
+    default: Ego,
+) -> Result<Vec<String>, CommonRoadError> {
+    match ego.or(settings.ego).unwrap_or(default) {
+        Ego::Every => {
+            let mut ids: Vec<i64> = replayable(cr).iter().map(|o| o.id).collect();
+            if ids.is_empty() {
+                return Err(CommonRoadError::Import {
+                    file: file.to_owned(),
+                    message: "no dynamic obstacle has a trajectory to replay".into(),
+                });
+            }
+            ids.sort_unstable();
+            ids.into_iter()
+                .map(|id| scenario(cr, file, settings, Ego::Obstacle(id), true))
+                .collect()
+        }
+        one => Ok(vec![scenario(cr, file, settings, one, false)?]),
+    }
+}
+
+/// The scenario of `cr` with the ego `ego` (not [`Ego::Every`]); `suffixed`: its name ends in
+/// `-egoID`, to tell apart the scenarios of one file.
+fn scenario(
+    cr: &CommonRoad,
+    file: &str,
+    settings: &Settings,
+    ego: Ego,
+    suffixed: bool,
 ) -> Result<String, CommonRoadError> {
-    let ego = ego.or(settings.ego).unwrap_or(Ego::Auto);
     let problem = |message: String| CommonRoadError::Import { file: file.to_owned(), message };
     let dt = cr.time_step_size;
     if !(dt > 0.0 && dt.is_finite()) {
@@ -189,7 +222,8 @@ pub fn scenario_toml(
         )),
     );
     doc.insert("seed".into(), Value::Integer(0));
-    doc.insert("episodes".into(), Value::Integer(10));
+    // One of many replays of a file (`Ego::Every`): the traffic varies, not just the noise.
+    doc.insert("episodes".into(), Value::Integer(if suffixed { 2 } else { 10 }));
     let mut road: Vec<Value> = lanes.iter().map(Lane::toml).collect();
     let (start, end, ego_table, ego_id) = match ego {
         Ego::PlanningProblem => {
@@ -219,7 +253,7 @@ pub fn scenario_toml(
             ego.insert("drive".into(), Value::Table(drive));
             (pp.initial_state.time_step, last_step, ego, None)
         }
-        Ego::Auto | Ego::Obstacle(_) => {
+        Ego::Auto | Ego::Every | Ego::Obstacle(_) => {
             let chosen = match ego {
                 Ego::Obstacle(id) => {
                     cr.dynamic_obstacles.iter().find(|o| o.id == id).ok_or_else(|| {
@@ -229,8 +263,9 @@ pub fn scenario_toml(
                         ))
                     })?
                 }
-                _ => auto_ego(cr)
-                    .ok_or_else(|| problem("the file has no dynamic obstacle".into()))?,
+                _ => auto_ego(cr).ok_or_else(|| {
+                    problem("no dynamic obstacle has a trajectory to replay".into())
+                })?,
             };
             if chosen.trajectory.is_empty() {
                 return Err(problem(format!("obstacle {} has no trajectory to replay", chosen.id)));
@@ -279,6 +314,9 @@ pub fn scenario_toml(
         .collect();
     doc.insert("objects".into(), Value::Array(objects));
     merge(&mut doc, settings.table.clone());
+    if let (true, Some(id), Some(Value::String(name))) = (suffixed, ego_id, doc.get_mut("name")) {
+        name.push_str(&format!("-ego{id}"));
+    }
     let body = toml::to_string(&doc)
         .map_err(|err| problem(format!("cannot write the scenario: {err}")))?;
     // One sample a line, for a reader (numbers only: `], [` is nothing else there).
@@ -289,12 +327,9 @@ pub fn scenario_toml(
             None => format!("{line}\n"),
         })
         .collect();
-    let who = match (ego, ego_id) {
-        (Ego::PlanningProblem, _) => {
-            "the planning problem's vehicle, driven by the egolab planner".to_owned()
-        }
-        (_, Some(id)) => format!("obstacle {id}, replayed"),
-        (_, None) => unreachable!("a replayed ego has an id"),
+    let who = match ego_id {
+        None => "the planning problem's vehicle, driven by the egolab planner".to_owned(),
+        Some(id) => format!("obstacle {id}, replayed"),
     };
     Ok(format!(
         "# {file} as an egolab scenario (docs/scenario-format.md, \"CommonRoad\"); the ego: {who}.\n\
@@ -373,15 +408,23 @@ fn vehicle(o: &Obstacle) -> Value {
     ])
 }
 
-/// The default ego: among the dynamic obstacles with a trajectory, those recorded longest
-/// from the earliest first step; of them the nearest to the planning problem's start.
+/// The vehicles a recording can be replayed along: among the dynamic obstacles with a
+/// trajectory, those recorded longest from the earliest first step.
+fn replayable(cr: &CommonRoad) -> Vec<&Obstacle> {
+    let moving = || cr.dynamic_obstacles.iter().filter(|o| !o.trajectory.is_empty());
+    let Some(first) = moving().map(|o| o.initial_state.time_step).min() else {
+        return Vec::new();
+    };
+    let from_first = || moving().filter(move |o| o.initial_state.time_step == first);
+    let longest = from_first().map(|o| last(o).time_step).max();
+    from_first().filter(|o| Some(last(o).time_step) == longest).collect()
+}
+
+/// The default ego: of the [`replayable`] vehicles, the nearest to the planning problem's
+/// start (ties: the lower id).
 fn auto_ego(cr: &CommonRoad) -> Option<&Obstacle> {
-    let moving = cr.dynamic_obstacles.iter().filter(|o| !o.trajectory.is_empty());
-    let first = moving.clone().map(|o| o.initial_state.time_step).min()?;
-    let span = |o: &Obstacle| last(o).time_step - first;
-    let longest = moving.clone().filter(|o| o.initial_state.time_step == first).map(span).max()?;
     let origin = cr.planning_problems.first().map_or(Vec2::ZERO, |p| p.initial_state.position);
-    moving.filter(|o| o.initial_state.time_step == first && span(o) == longest).min_by(|a, b| {
+    replayable(cr).into_iter().min_by(|a, b| {
         let d = |o: &Obstacle| (o.initial_state.position - origin).length();
         d(a).total_cmp(&d(b)).then(a.id.cmp(&b.id))
     })

@@ -14,7 +14,7 @@
 mod import;
 mod read;
 
-pub use import::{Ego, Settings, scenario_toml};
+pub use import::{Ego, Settings, scenarios_toml};
 pub use read::{parse, read};
 
 use egolab_geom::Vec2;
