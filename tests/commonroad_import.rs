@@ -359,6 +359,28 @@ fn a_study_of_a_folder_replays_every_recorded_vehicle() {
         .collect();
     assert_eq!(got, expected);
     let curve = results["tables"]["fig3_curves"].as_array().unwrap();
+    // The per-file table: one row a file, its egos and episodes, its horizon (the last time
+    // with a scored pair is its recording's length), and the pooled curve split among them.
+    let per_file = results["tables"]["scenario_files"].as_array().unwrap();
+    assert_eq!(per_file.len(), chosen.len());
+    for (row, file) in per_file.iter().zip(&chosen) {
+        let theirs = &reference[file.to_str().unwrap()];
+        let egos = replayable(theirs).len() as u64;
+        assert_eq!(row["scenarios"], egos, "{row}");
+        assert_eq!(row["episodes"], 2 * egos, "{row}");
+        let o = replayable(theirs)[0];
+        let steps = o["states"].as_array().unwrap().last().unwrap()[0].as_f64().unwrap();
+        let horizon = (steps * theirs["dt"].as_f64().unwrap()).min(10.0);
+        let scored = row["last_t_scored"].as_f64().unwrap();
+        assert!(scored <= horizon + 1e-9 && scored > horizon - 0.5, "{row}: {horizon} s");
+    }
+    let total = |key: &str| per_file.iter().map(|r| r[key].as_u64().unwrap()).sum::<u64>();
+    assert_eq!(total("pairs_t0"), curve[0]["pair_times"].as_u64().unwrap());
+    let cases: u64 = curve
+        .iter()
+        .map(|r| ["tp", "fp", "fn"].iter().map(|k| r[*k].as_u64().unwrap()).sum::<u64>())
+        .sum();
+    assert_eq!(total("collision_cases"), cases);
     assert!(curve.iter().any(|r| r["tp"].as_u64().unwrap() > 0), "collision cases exist");
     for row in curve {
         if row["t"].as_f64().unwrap() > longest + 1e-9 {

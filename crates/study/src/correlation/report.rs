@@ -191,28 +191,24 @@ fn markdown(
     let mut s = String::new();
     let primary = study.configurations[0].name();
     let _ = writeln!(s, "# The collision correlation study\n");
-    let scenarios: Vec<String> = study
-        .scenarios
-        .iter()
-        .map(|p| {
-            format!(
-                "`{}` ({}, seed {}, {} episodes, SHA-256 `{}`)",
-                p.path,
-                p.name,
-                p.seed,
-                p.episodes,
-                p.sha256.get(..12).unwrap_or(&p.sha256)
-            )
-        })
-        .collect();
+    let files = tables.table("scenario_files");
     let _ = writeln!(
         s,
-        "{} episodes of {}, each perceived by {} configurations (detector preset and shape) from the same simulated world and lidar scans. The primary configuration, whose collision cases Table 1 and Fig. 3 show, is **{primary}**. egolab {}; every number below is in `results.json` and in the CSV file named with each table. Bootstrap intervals: {RESAMPLES} resamples of the episodes, 95% percentile.\n",
+        "{} episodes of {} scenario{} from {} file{} (below), each perceived by {} configurations (detector preset and shape) from the same simulated world and lidar scans. The primary configuration, whose collision cases Table 1 and Fig. 3 show, is **{primary}**. egolab {}; every number below is in `results.json` and in the CSV file named with each table. Bootstrap intervals: {RESAMPLES} resamples of the episodes, 95% percentile.\n",
         study.episodes,
-        scenarios.join(", "),
+        study.scenarios.len(),
+        if study.scenarios.len() == 1 { "" } else { "s" },
+        files.rows.len(),
+        if files.rows.len() == 1 { "" } else { "s" },
         study.configurations.len(),
         env!("CARGO_PKG_VERSION"),
     );
+    let _ = writeln!(
+        s,
+        "Scenario files (`scenario_files.csv`; their seeds and SHA-256 in `results.json`): the primary configuration's known pairs at t = 0 and collision cases over all t, the last time any pair is scored (a recording's horizon) and the last with a collision case.\n"
+    );
+    s.push_str(&md_table(files, |_| true));
+    let _ = writeln!(s);
     let _ = writeln!(s, "## What this shows\n");
     for f in findings {
         let _ = writeln!(s, "- {f}");

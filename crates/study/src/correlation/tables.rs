@@ -115,6 +115,60 @@ pub struct Tables {
     pub tables: Vec<Table>,
 }
 
+/// Each scenario file's share of the study, in the order given (the scenarios of one file,
+/// as a CommonRoad file's replayed egos, together): its scenarios and episodes, the primary configuration's known pairs at t = 0 and collision cases over all
+/// times, and where its curves stop: the last time any pair is scored (a recording's
+/// horizon) and the last with a collision case.
+fn files_table(study: &Study) -> Table {
+    let primary = &study.results[0];
+    let mut rows: Vec<(&str, u64, u64, Curve)> = Vec::new();
+    let mut next = 0;
+    for p in &study.scenarios {
+        let n = p.episodes as usize;
+        let curves = &primary.curves[next..next + n];
+        next += n;
+        let pooled_here = pooled(curves, &vec![1; n]);
+        match rows.last_mut().filter(|r| r.0 == p.path) {
+            Some(row) => {
+                row.1 += 1;
+                row.2 += p.episodes;
+                let both = [std::mem::take(&mut row.3), pooled_here];
+                row.3 = pooled(&both, &[1, 1]);
+            }
+            None => rows.push((&p.path, 1, p.episodes, pooled_here)),
+        }
+    }
+    let last = |curve: &Curve, keep: fn(&CollisionSums) -> bool| {
+        curve.iter().rev().find(|(_, s)| keep(s)).map(|(t, _)| t.seconds())
+    };
+    Table {
+        name: "scenario_files",
+        columns: vec![
+            "file",
+            "scenarios",
+            "episodes",
+            "pairs_t0",
+            "collision_cases",
+            "last_t_scored",
+            "last_t_with_case",
+        ],
+        rows: rows
+            .into_iter()
+            .map(|(path, scenarios, episodes, curve)| {
+                vec![
+                    Cell::Text(path.to_owned()),
+                    Cell::Count(scenarios),
+                    Cell::Count(episodes),
+                    Cell::Count(curve.values().next().map_or(0, |s| s.pairs)),
+                    Cell::Count(curve.values().map(|s| s.tp + s.fp + s.fn_).sum()),
+                    Cell::Number(last(&curve, |s| s.pairs > 0)),
+                    Cell::Number(last(&curve, |s| s.cases() > 0)),
+                ]
+            })
+            .collect(),
+    }
+}
+
 /// The seed of the bootstrap's stream: the first scenario's, so a study is reproducible from
 /// its inputs alone.
 pub fn bootstrap_seed(study: &Study) -> u64 {
@@ -176,6 +230,7 @@ impl Tables {
         let text = |s: &str| Cell::Text(s.to_owned());
         let num = Cell::Number;
         let mut out = Vec::new();
+        out.push(files_table(study));
 
         // Table 1, both IoU regions, next to the paper.
         let mut rows = Vec::new();
