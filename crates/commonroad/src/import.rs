@@ -28,7 +28,8 @@
 //!   `pvrcnn-like` box detector, the default lidar and timing.
 
 use crate::{CommonRoad, CommonRoadError, Lanelet, Obstacle, State};
-use egolab_geom::Vec2;
+use egolab_geom::{Vec2, wrap_angle};
+use std::f64::consts::FRAC_PI_2;
 use toml::{Table, Value};
 
 /// Who the ego is.
@@ -590,10 +591,7 @@ fn planned_drive<'l>(
         .map(|l| (l, l.project(start.position)))
         .filter(|(l, _)| {
             // Driven the way the vehicle points.
-            let d = (l.heading_at_start() - start.orientation + std::f64::consts::PI)
-                .rem_euclid(std::f64::consts::TAU)
-                - std::f64::consts::PI;
-            d.abs() < std::f64::consts::FRAC_PI_2
+            wrap_angle(l.heading_at_start() - start.orientation).abs() < FRAC_PI_2
         })
         .min_by(|a, b| a.1.1.total_cmp(&b.1.1))
         .ok_or("no lanelet runs the way the vehicle points")?;
@@ -612,12 +610,7 @@ fn planned_drive<'l>(
         .filter(|l| route.iter().all(|r| r.id != l.id))
         .min_by(|a, b| {
             let end = route.last().expect("a route has a lane").heading_at_end();
-            let turn = |l: &Lane| {
-                ((l.heading_at_start() - end + std::f64::consts::PI)
-                    .rem_euclid(std::f64::consts::TAU)
-                    - std::f64::consts::PI)
-                    .abs()
-            };
+            let turn = |l: &Lane| wrap_angle(l.heading_at_start() - end).abs();
             turn(a).total_cmp(&turn(b))
         })
     {

@@ -44,7 +44,7 @@ pub use intersects::{
 pub use oriented_box::Box2;
 pub use point_set::PointSet;
 pub use polygon::Polygon;
-pub use pose::{Pose2, RigidMotion};
+pub use pose::{Pose2, RigidMotion, wrap_angle};
 pub use region::{Region, intersection_area, iou, triangulate};
 pub use star_polygon::{DEFAULT_DIRECTIONS, StarPolygon, square_directions};
 pub use vec2::Vec2;

@@ -120,9 +120,26 @@ impl RigidMotion {
     }
 }
 
+/// `angle` wrapped to [-pi, pi): the signed turn between two headings is
+/// `wrap_angle(to - from)`, the short way round.
+pub fn wrap_angle(angle: f64) -> f64 {
+    use std::f64::consts::PI;
+    (angle + PI).rem_euclid(2.0 * PI) - PI
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// From 3 rad to -3 rad is a turn of 2 pi - 6 = +0.283 rad through pi, not -6 rad; pi
+    /// itself wraps to -pi (the range is half open).
+    #[test]
+    fn wrap_angle_takes_the_short_way() {
+        use std::f64::consts::PI;
+        assert!((wrap_angle(-3.0 - 3.0) - (2.0 * PI - 6.0)).abs() < 1e-12);
+        assert!((wrap_angle(PI) + PI).abs() < 1e-12);
+        assert_eq!(wrap_angle(0.5), 0.5);
+    }
 
     #[test]
     fn identity_moves_nothing() {

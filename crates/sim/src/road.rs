@@ -2,10 +2,9 @@
 //! routes made of lanes end to end.
 
 use crate::error::Invalid;
-use egolab_geom::Vec2;
+use egolab_geom::{Vec2, wrap_angle};
 use egolab_scenario::{Lane, Road, Segment};
 use std::collections::BTreeMap;
-use std::f64::consts::PI;
 
 /// How far apart a lane's end and the next lane's start may be, metres: hand-written
 /// coordinates round, imported maps carry a few millimetres of noise.
@@ -97,7 +96,7 @@ impl Piece {
                 // The angle swept from the start, in the direction of travel, in [-pi, pi).
                 let start_angle = (start - centre).y.atan2((start - centre).x);
                 let angle = rel.y.atan2(rel.x);
-                let swept = wrap(turn * (angle - start_angle));
+                let swept = wrap_angle(turn * (angle - start_angle));
                 let u = (swept * radius).clamp(0.0, length);
                 let foot = self.at(u).position;
                 let dist_centre = rel.length();
@@ -115,11 +114,6 @@ impl Piece {
     fn end(&self) -> PathPoint {
         self.at(self.length())
     }
-}
-
-/// An angle wrapped to [-pi, pi).
-fn wrap(angle: f64) -> f64 {
-    (angle + PI).rem_euclid(2.0 * PI) - PI
 }
 
 /// A reference line: pieces end to end, parametrised by arc length from 0 to `length`.
@@ -314,6 +308,7 @@ fn lane_path(lane: &Lane) -> Path {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::PI;
 
     fn arc(turn: f64) -> Piece {
         Piece::Arc { start: Vec2::ZERO, heading: 0.0, radius: 10.0, turn, length: 10.0 * PI / 2.0 }

@@ -17,7 +17,6 @@ use egolab_geom::{Pose2, Vec2};
 use egolab_scenario::{Drive, Parked, Trajectory, VehicleKind};
 use lateral::{LateralPlan, OffsetChange};
 use longitudinal::SpeedPlan;
-use std::f64::consts::PI;
 
 /// A road user's motion.
 #[derive(Clone, Debug)]
@@ -255,7 +254,7 @@ fn interpolate(samples: &[(f64, Pose2)], t: f64) -> Option<Pose2> {
         return Some(p0);
     }
     let w = (t - t0) / (t1 - t0);
-    let turn = (p1.theta - p0.theta + PI).rem_euclid(2.0 * PI) - PI;
+    let turn = egolab_geom::wrap_angle(p1.theta - p0.theta);
     Some(Pose2 {
         position: p0.position + (p1.position - p0.position) * w,
         theta: p0.theta + turn * w,
@@ -265,6 +264,7 @@ fn interpolate(samples: &[(f64, Pose2)], t: f64) -> Option<Pose2> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::PI;
 
     /// A recording from 0.1 s to 0.7 s is in the world at the step times that reach its ends
     /// in floating point (14 x 0.05 = 0.7000000000000001), halfway between two samples at
