@@ -24,7 +24,7 @@
 //!   fewer than 3 is not worth a bound, but `min_cases` is the user's to set.
 
 use crate::correlation::{
-    Against, Configuration, Curve, StudyOptions, bootstrap, bootstrap_seed, points, study,
+    Against, Configuration, Curve, Interval, StudyOptions, bootstrap, bootstrap_seed, points, study,
 };
 use crate::run::RunError;
 use egolab_metrics::Report;
@@ -156,6 +156,7 @@ pub fn check_file(
             }),
             curves: &r.curves,
             seed,
+            fig3: Default::default(),
         })
         .collect();
     let of =
@@ -240,6 +241,11 @@ fn describe(e: &Expectation, subject: &Configuration) -> String {
     s
 }
 
+/// The report of the sweep row `row` of `values` (the reader checked it is one).
+fn sweep_row<'r>(reports: &'r [Report], values: &[f64], row: f64) -> Option<&'r Report> {
+    reports.get(values.iter().position(|v| *v == row).expect("the reader checked it"))
+}
+
 /// One configuration's numbers: its aggregate report, Table 2's (sum, pairs) by bucket, the
 /// sweeps' reports (delta, beta; box representations) and the per-episode collision curves
 /// Fig. 3's correlations are bootstrapped from, with the bootstrap's seed.
@@ -249,6 +255,9 @@ struct Scored<'a> {
     sweeps: Option<(Vec<Report>, Vec<Report>)>,
     curves: &'a [Curve],
     seed: u64,
+    /// Fig. 3's [Pearson, Spearman] with their intervals and the times behind them, for
+    /// mSDE@t and mIoU: bootstrapped once, however many expectations read them.
+    fig3: [std::cell::OnceCell<([Interval; 2], u64)>; 2],
 }
 
 impl Scored<'_> {
@@ -294,12 +303,13 @@ impl Scored<'_> {
         if let Some(fig3) = e.metric.strip_prefix("fig3_") {
             return self.fig3(fig3);
         }
-        if let Some((row, values, which)) =
-            e.delta.map(|d| (d, &DELTAS[..], 0)).or_else(|| e.beta.map(|b| (b, &BETAS[..], 1)))
-        {
-            let idx = values.iter().position(|v| *v == row).expect("the reader checked it");
-            let swept =
-                self.sweeps.as_ref().map(|s| if which == 0 { &s.0[idx] } else { &s.1[idx] });
+        let sweeps = self.sweeps.as_ref();
+        let swept = match (e.delta, e.beta) {
+            (Some(d), _) => Some(sweeps.and_then(|(delta, _)| sweep_row(delta, &DELTAS, d))),
+            (None, Some(b)) => Some(sweeps.and_then(|(_, beta)| sweep_row(beta, &BETAS, b))),
+            (None, None) => None,
+        };
+        if let Some(swept) = swept {
             let value = swept.and_then(|r| match e.metric.as_str() {
                 "sde_apd" => r.sde_apd,
                 "iou_apd" => r.iou_apd,
@@ -361,7 +371,15 @@ impl Scored<'_> {
             unreachable!("the reader refuses fig3_{name}")
         };
         let (method, part) = rest.split_once('_').unwrap_or((rest, "estimate"));
-        let [pearson, spearman] = bootstrap(self.curves, against, self.seed, against.key());
+        let slot = match against {
+            Against::Sde => 0,
+            Against::Iou => 1,
+        };
+        let (intervals, points) = self.fig3[slot].get_or_init(|| {
+            let intervals = bootstrap(self.curves, against, self.seed, against.key());
+            (intervals, points(self.curves, against) as u64)
+        });
+        let [pearson, spearman] = *intervals;
         let interval = match method {
             "pearson" => pearson,
             "spearman" => spearman,
@@ -373,7 +391,7 @@ impl Scored<'_> {
             "high" => interval.high,
             other => unreachable!("the reader refuses fig3 part {other}"),
         };
-        (value, points(self.curves, against) as u64)
+        (value, *points)
     }
 }
 
@@ -406,7 +424,14 @@ mod tests {
     #[test]
     fn every_metric_the_reader_accepts_is_evaluated_and_undefined_on_nothing() {
         let report = empty();
-        let scored = Scored { report, buckets: &[(0.0, 0); 4], sweeps: None, curves: &[], seed: 0 };
+        let scored = Scored {
+            report,
+            buckets: &[(0.0, 0); 4],
+            sweeps: None,
+            curves: &[],
+            seed: 0,
+            fig3: Default::default(),
+        };
         for spec in &METRICS {
             let buckets: &[Option<[f64; 2]>] = match spec.buckets {
                 egolab_scenario::Buckets::Required => &[Some(BUCKETS[0])],
