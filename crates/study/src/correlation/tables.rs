@@ -120,24 +120,20 @@ pub struct Tables {
 /// times, and where its curves stop: the last time any pair is scored (a recording's
 /// horizon) and the last with a collision case.
 fn files_table(study: &Study) -> Table {
-    let primary = &study.results[0];
-    let mut rows: Vec<(&str, u64, u64, Curve)> = Vec::new();
-    let mut next = 0;
+    // (file, scenarios, episodes): a file's episodes are consecutive in the merged order.
+    let mut files: Vec<(&str, u64, u64)> = Vec::new();
     for p in &study.scenarios {
-        let n = p.episodes as usize;
-        let curves = &primary.curves[next..next + n];
-        next += n;
-        let pooled_here = pooled(curves, &vec![1; n]);
-        match rows.last_mut().filter(|r| r.0 == p.path) {
-            Some(row) => {
-                row.1 += 1;
-                row.2 += p.episodes;
-                let both = [std::mem::take(&mut row.3), pooled_here];
-                row.3 = pooled(&both, &[1, 1]);
-            }
-            None => rows.push((&p.path, 1, p.episodes, pooled_here)),
+        match files.last_mut().filter(|f| f.0 == p.path) {
+            Some(file) => (file.1, file.2) = (file.1 + 1, file.2 + p.episodes),
+            None => files.push((&p.path, 1, p.episodes)),
         }
     }
+    let mut next = 0;
+    let rows = files.into_iter().map(|(path, scenarios, episodes)| {
+        let curves = &study.results[0].curves[next..next + episodes as usize];
+        next += episodes as usize;
+        (path, scenarios, episodes, pooled(curves, &vec![1; curves.len()]))
+    });
     let last = |curve: &Curve, keep: fn(&CollisionSums) -> bool| {
         curve.iter().rev().find(|(_, s)| keep(s)).map(|(t, _)| t.seconds())
     };
@@ -153,7 +149,6 @@ fn files_table(study: &Study) -> Table {
             "last_t_with_case",
         ],
         rows: rows
-            .into_iter()
             .map(|(path, scenarios, episodes, curve)| {
                 vec![
                     Cell::Text(path.to_owned()),
