@@ -214,6 +214,8 @@ fn bad_settings_and_choices_are_located_errors() {
     let xml = file_named(&files, "USA_US101-3_3_T-1");
     let xml = xml.to_str().unwrap();
     let dir = scratch("commonroad-errors");
+    // Located as the scenario reader locates its own fields: a table at its key, a value at
+    // the value.
     let cases: [(&str, &str); 5] = [
         (
             "episodes = 1\n[road]\nlanes = []\n",
@@ -221,9 +223,9 @@ fn bad_settings_and_choices_are_located_errors() {
         ),
         (
             "[commonroad]\nego = 2.5\n",
-            "settings.toml:2:1: commonroad.ego: expected \"auto\", \"every\", \"planning-problem\" or an obstacle id, found 2.5",
+            "settings.toml:2:7: commonroad.ego: expected \"auto\", \"every\", \"planning-problem\" or an obstacle id, found 2.5",
         ),
-        ("[commonroad]\negg = 1\n", "settings.toml:2:1: commonroad.egg: unknown field"),
+        ("[commonroad]\negg = 1\n", "settings.toml:2:7: commonroad.egg: unknown field"),
         ("seed = \n", "settings.toml:1:8: settings:"),
         ("[lidar]\nrange = -5.0\n", "lidar.range: must be positive"),
     ];

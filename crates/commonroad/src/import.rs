@@ -29,6 +29,7 @@
 
 use crate::{CommonRoad, CommonRoadError, Lanelet, Obstacle, State};
 use egolab_geom::{Vec2, wrap_angle};
+use egolab_scenario::{Problem, Source};
 use std::f64::consts::FRAC_PI_2;
 use toml::{Table, Value};
 
@@ -72,25 +73,33 @@ const SETTABLE: [&str; 12] = [
 ];
 
 impl Settings {
-    /// Parse `text` (the file `file`) as settings.
+    /// Parse `text` (the file `file`) as settings; problems are located as the scenario
+    /// reader locates its own (`Source`).
     pub fn parse(file: &str, text: &str) -> Result<Settings, CommonRoadError> {
-        let invalid = |span: Option<std::ops::Range<usize>>, field: &str, message: String| {
-            let (line, column) = span.map_or((1, 1), |s| line_column(text, s.start));
+        let source = Source::new(file, text);
+        let invalid = |problem: Problem| {
+            let (line, column) = problem.location.map_or((1, 1), |l| (l.line, l.column));
             CommonRoadError::Settings {
                 file: file.to_owned(),
-                line,
-                column,
-                field: field.to_owned(),
-                message,
+                line: line as u32,
+                column: column as u32,
+                field: problem.field,
+                message: problem.message,
             }
         };
-        let mut table: Table = toml::from_str(text)
-            .map_err(|err| invalid(err.span(), "settings", err.message().to_owned()))?;
+        let at = |field: &str, message: String| invalid(source.problem_at(field, message));
+        let mut table: Table = toml::from_str(text).map_err(|err| {
+            let location = err.span().map(|span| source.location(span.start));
+            invalid(Problem {
+                location,
+                field: "settings".into(),
+                message: err.message().trim_end().to_owned(),
+            })
+        })?;
         let mut ego = None;
         if let Some(value) = table.remove("commonroad") {
-            let at = key_span(text, "commonroad");
             let Value::Table(mut cr) = value else {
-                return Err(invalid(at, "commonroad", "must be a table: [commonroad]".into()));
+                return Err(at("commonroad", "must be a table: [commonroad]".into()));
             };
             if let Some(choice) = cr.remove("ego") {
                 ego = Some(match choice {
@@ -99,8 +108,7 @@ impl Settings {
                     Value::String(s) if s == "planning-problem" => Ego::PlanningProblem,
                     Value::Integer(id) => Ego::Obstacle(id),
                     other => {
-                        return Err(invalid(
-                            key_span(text, "ego"),
+                        return Err(at(
                             "commonroad.ego",
                             format!(
                                 "expected \"auto\", \"every\", \"planning-problem\" or an \
@@ -111,11 +119,8 @@ impl Settings {
                 });
             }
             if let Some(key) = cr.keys().next() {
-                return Err(invalid(
-                    key_span(text, key),
-                    &format!("commonroad.{key}"),
-                    "unknown field: [commonroad] has `ego` only".into(),
-                ));
+                let field = format!("commonroad.{key}");
+                return Err(at(&field, "unknown field: [commonroad] has `ego` only".into()));
             }
         }
         for key in table.keys() {
@@ -125,7 +130,7 @@ impl Settings {
                 } else {
                     format!("unknown field: a settings file sets {}", SETTABLE.join(", "))
                 };
-                return Err(invalid(key_span(text, key), key, why));
+                return Err(at(key, why));
             }
         }
         Ok(Settings { table, ego })
@@ -135,29 +140,6 @@ impl Settings {
     pub fn ego(&self) -> Option<Ego> {
         self.ego
     }
-}
-
-/// The 1-based line and column of byte `offset` in `text`.
-fn line_column(text: &str, offset: usize) -> (u32, u32) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line as u32, column as u32)
-}
-
-/// Where `key` is first written as a key or a table header (for messages).
-fn key_span(text: &str, key: &str) -> Option<std::ops::Range<usize>> {
-    let mut offset = 0;
-    for line in text.split_inclusive('\n') {
-        let trimmed = line.trim_start();
-        let name = trimmed.trim_start_matches('[').trim_start();
-        if name.starts_with(key) && name[key.len()..].trim_start().starts_with(['=', ']', '.']) {
-            let start = offset + (line.len() - name.len());
-            return Some(start..start + key.len());
-        }
-        offset += line.len();
-    }
-    None
 }
 
 /// The egolab scenarios (TOML documents) of `cr`, read from `file`, with `settings` over the
