@@ -12,6 +12,11 @@ use std::path::PathBuf;
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
+    /// Lift the work limits on scenarios (steps, objects, rays, samples, episodes per file;
+    /// docs/limits.md), for a scenario larger than them on a machine that has the memory and
+    /// time. The ranges of sizes and coordinates stay.
+    #[arg(long, global = true)]
+    pub unlimited: bool,
 }
 
 #[derive(Debug, Subcommand)]
@@ -73,9 +78,12 @@ pub enum Command {
         /// Episodes per representation instead of the file's.
         #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=100_000))]
         episodes: Option<u64>,
-        /// Write the report to FILE (atomically) instead of stdout.
+        /// Write the report to FILE (atomically; "-": stdout) instead of stdout.
         #[arg(long, value_name = "FILE")]
         out: Option<PathBuf>,
+        /// Replace FILE even if egolab did not write it, or write into a FIFO or device.
+        #[arg(long)]
+        force: bool,
     },
     /// Check files without running them: scenario files (*.toml), CommonRoad files (*.xml, read
     /// as egolab will read them) and frames files (others).
@@ -150,9 +158,13 @@ pub struct ImportArgs {
     /// The CommonRoad file (2020a or 2018b).
     #[arg(value_name = "FILE.xml")]
     pub file: PathBuf,
-    /// Where to write the scenario (atomically).
+    /// Where to write the scenario (atomically; "-": stdout).
     #[arg(long, value_name = "FILE.toml")]
     pub out: PathBuf,
+    /// Replace what is at the output path even if egolab did not write it (a file, a folder
+    /// of plain files, a symbolic link), or write into a FIFO or device as it is.
+    #[arg(long)]
+    pub force: bool,
     #[command(flatten)]
     pub commonroad: CommonRoadArgs,
 }
@@ -163,9 +175,15 @@ pub struct RunArgs {
     pub scenario: PathBuf,
     #[command(flatten)]
     pub commonroad: CommonRoadArgs,
-    /// The folder to write frames.json, metrics.json and summary.md into (created if missing).
+    /// The folder to write frames.json, metrics.json and summary.md into (created if missing;
+    /// written whole: a temporary folder is filled, then renamed into place). An existing
+    /// folder is replaced only if it holds nothing but these files (or with --force).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    /// Replace what is at the output path even if egolab did not write it (a file, a folder
+    /// of plain files, a symbolic link), or write into a FIFO or device as it is.
+    #[arg(long)]
+    pub force: bool,
     /// Episodes to run instead of the file's `episodes`.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
     pub episodes: Option<u64>,
@@ -197,6 +215,10 @@ pub struct CheckArgs {
     /// Also write every value (egolab.check/1 JSON) to FILE, a baseline for later runs.
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
+    /// Replace what is at the output path even if egolab did not write it (a file, a folder
+    /// of plain files, a symbolic link), or write into a FIFO or device as it is.
+    #[arg(long)]
+    pub force: bool,
     /// Compare with an earlier run's --out file: every metric that moved by more than
     /// --baseline-tolerance is listed, and fails the check.
     #[arg(long, value_name = "FILE")]
@@ -225,9 +247,14 @@ pub struct StudyArgs {
     #[command(flatten)]
     pub commonroad: CommonRoadArgs,
     /// The report folder (default: reports/NAME, NAME the first scenario's). Written whole
-    /// or not at all: a temporary folder is filled, then renamed into place.
+    /// or not at all: a temporary folder is filled, then renamed into place. An existing
+    /// folder is replaced only if it holds nothing but report files (or with --force).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Replace what is at the output path even if egolab did not write it (a file, a folder
+    /// of plain files, a symbolic link), or write into a FIFO or device as it is.
+    #[arg(long)]
+    pub force: bool,
     /// Episodes per scenario instead of each file's `episodes`.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
     pub episodes: Option<u64>,
@@ -282,9 +309,14 @@ pub struct EvalArgs {
     /// Print egolab.metrics/1 JSON instead of the summary table.
     #[arg(long)]
     pub json: bool,
-    /// Write the output to FILE (atomically: a temporary file, then a rename) instead of stdout.
+    /// Write the output to FILE (atomically: a temporary file, then a rename; "-": stdout)
+    /// instead of stdout.
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
+    /// Replace what is at the output path even if egolab did not write it (a file, a folder
+    /// of plain files, a symbolic link), or write into a FIFO or device as it is.
+    #[arg(long)]
+    pub force: bool,
     /// Threads that parse and evaluate frames (default: every core). The results are the same,
     /// byte for byte, for any number.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1024))]

@@ -2,7 +2,7 @@
 //! XML for CI, a results file, and a comparison with an earlier one.
 
 use crate::args::CheckArgs;
-use crate::exit;
+use crate::{exit, output};
 use anyhow::Context;
 use egolab_scenario::ScenarioFile;
 use egolab_study::check::{FileCheck, Outcome, Status, check_file};
@@ -14,6 +14,30 @@ use std::path::Path;
 pub const CHECK_FORMAT: &str = "egolab.check/1";
 
 pub fn check(args: &CheckArgs) -> anyhow::Result<u8> {
+    let force = args.force;
+    let results_out = args.out.as_deref().map(|path| output::Target {
+        flag: "--out",
+        path,
+        kind: output::CHECK,
+        force,
+    });
+    let junit_out = args.junit.as_deref().map(|path| output::Target {
+        flag: "--junit",
+        path,
+        kind: output::JUNIT,
+        force,
+    });
+    for target in results_out.iter().chain(&junit_out) {
+        if target.is_stdout() {
+            return Err(exit::BadInput {
+                message: format!("{} -: standard output carries the check's table", target.flag),
+                details: vec![],
+                hint: Some(format!("name a file for {}", target.flag)),
+            }
+            .into());
+        }
+        target.check_file()?;
+    }
     let paths = crate::paths::scenario_files(&args.paths)?;
     let import = crate::paths::Import::new(args.commonroad.with.as_deref(), args.commonroad.ego())?;
     // Every file (and the baseline) is read first, so that a malformed expectation anywhere
@@ -54,14 +78,14 @@ pub fn check(args: &CheckArgs) -> anyhow::Result<u8> {
     bar.finish_and_clear();
     let mut report = table(&checks);
     let results = results_json(&checks);
-    if let Some(path) = &args.out {
+    if let Some(target) = results_out {
         let mut text = serde_json::to_string_pretty(&results)?;
         text.push('\n');
-        crate::output::emit(Some(path), |w| w.write_all(text.as_bytes()))?;
+        target.write_file(|w| w.write_all(text.as_bytes()))?;
     }
-    if let Some(path) = &args.junit {
+    if let Some(target) = junit_out {
         let xml = junit(&checks);
-        crate::output::emit(Some(path), |w| w.write_all(xml.as_bytes()))?;
+        target.write_file(|w| w.write_all(xml.as_bytes()))?;
     }
     let mut moved = Vec::new();
     if let (Some(path), Some(baseline)) = (&args.baseline, &baseline) {
@@ -104,8 +128,7 @@ pub fn check(args: &CheckArgs) -> anyhow::Result<u8> {
 
 /// An earlier `--out` file.
 fn read_baseline(path: &Path) -> anyhow::Result<Value> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let text = egolab_scenario::read_text(path)?;
     let bad = |message: String| exit::BadInput { message, details: vec![], hint: None };
     let baseline: Value = serde_json::from_str(&text).map_err(|e| {
         bad(format!("{}:{}:{}: not JSON: {e}", path.display(), e.line(), e.column()))

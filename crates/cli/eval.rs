@@ -69,6 +69,15 @@ fn stream_frames<T: Send>(
 }
 
 pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
+    let target = args.out.as_deref().map(|path| output::Target {
+        flag: "--out",
+        path,
+        kind: output::EVAL,
+        force: args.force,
+    });
+    if let Some(target) = target.filter(|t| !t.is_stdout()) {
+        target.check_file()?;
+    }
     let config = config(&args.metric)?;
     let mut evaluation = Evaluation::new(config.clone())?;
     // Per-pair results are kept only for the JSON output, which lists them; the summary
@@ -107,12 +116,12 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
     )?;
     let report = evaluation.finish();
     if args.json {
-        output::emit(args.out.as_deref(), |out| {
+        output::emit(target, |out| {
             egolab_frames::write_metrics_json(out, &config, &report, &pairs)
         })?;
     } else {
         let text = summary::render(&args.frames, &report, n_pairs);
-        output::emit(args.out.as_deref(), |out| out.write_all(text.as_bytes()))?;
+        output::emit(target, |out| out.write_all(text.as_bytes()))?;
     }
     Ok(exit::OK)
 }

@@ -33,6 +33,10 @@ pub fn code(err: &anyhow::Error) -> u8 {
             || cause.downcast_ref::<FramesError>().is_some()
             || cause.downcast_ref::<egolab_scenario::ScenarioError>().is_some()
             || matches!(
+                cause.downcast_ref::<egolab_scenario::TextError>(),
+                Some(egolab_scenario::TextError::NotUtf8 { .. })
+            )
+            || matches!(
                 cause.downcast_ref::<egolab_commonroad::CommonRoadError>(),
                 Some(
                     egolab_commonroad::CommonRoadError::Invalid { .. }

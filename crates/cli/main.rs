@@ -18,6 +18,10 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    output::cleanup_on_signal();
+    if cli.unlimited {
+        egolab_scenario::limits::lift_work_limits();
+    }
     match run(cli) {
         Ok(code) => ExitCode::from(code),
         Err(err) => {
@@ -36,8 +40,14 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
         Command::Run(args) => run::run(&args),
         Command::Study(args) => study::study(&args),
         Command::Check(args) => check::check(&args),
-        Command::Calibrate { scenario, episodes, out } => {
-            run::calibrate(&scenario, episodes, out.as_deref())
+        Command::Calibrate { scenario, episodes, out, force } => {
+            let target = out.as_deref().map(|path| output::Target {
+                flag: "--out",
+                path,
+                kind: output::CALIBRATION,
+                force,
+            });
+            run::calibrate(&scenario, episodes, target)
         }
         Command::Validate { files, jobs } => run::validate(&files, jobs.map(|n| n as usize)),
         Command::Import(args) => run::import(&args),

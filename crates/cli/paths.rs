@@ -53,8 +53,7 @@ impl Import {
     pub fn new(with: Option<&Path>, ego: Option<Ego>) -> anyhow::Result<Import> {
         let settings = with
             .map(|path| -> anyhow::Result<_> {
-                let text = std::fs::read_to_string(path)
-                    .with_context(|| format!("reading {}", path.display()))?;
+                let text = egolab_scenario::read_text(path)?;
                 Ok((path.to_owned(), Settings::parse(&path.display().to_string(), &text)?))
             })
             .transpose()?;

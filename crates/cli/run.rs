@@ -6,6 +6,7 @@ use egolab_frames::NamedPair;
 use egolab_scenario::ScenarioFile;
 use egolab_study::{RunError, RunOptions, RunOutput};
 use std::fmt::Write as _;
+use std::io::Write as _;
 use std::path::Path;
 
 use crate::args::{ImportArgs, RunArgs};
@@ -24,11 +25,23 @@ pub fn import(args: &ImportArgs) -> anyhow::Result<u8> {
         }
         .into());
     }
+    let target = output::Target {
+        flag: "--out",
+        path: &args.out,
+        kind: output::IMPORTED,
+        force: args.force,
+    };
+    if !target.is_stdout() {
+        target.check_file()?;
+    }
     let import = Import::new(args.commonroad.with.as_deref(), args.commonroad.ego())?;
     // Loading checks the scenario; its source is the text to write.
     let file = import.load(&args.file)?;
-    output::emit(Some(&args.out), |w| w.write_all(file.source().text().as_bytes()))?;
+    output::emit(Some(target), |w| w.write_all(file.source().text().as_bytes()))?;
     let scenario = file.resolve(egolab_scenario::Draw::Lower)?;
+    if target.is_stdout() {
+        return Ok(exit::OK);
+    }
     eprintln!(
         "egolab: wrote {} ({} objects, {} s, {} episodes); run it with `egolab run {} --out DIR` \
          (it reads its presets from {})",
@@ -43,6 +56,18 @@ pub fn import(args: &ImportArgs) -> anyhow::Result<u8> {
 }
 
 pub fn run(args: &RunArgs) -> anyhow::Result<u8> {
+    let folder =
+        output::Target { flag: "--out", path: &args.out, kind: output::RUN, force: args.force };
+    folder.check_folder()?;
+    let recording = args.record.as_deref().map(|path| output::Target {
+        flag: "--record",
+        path,
+        kind: output::RECORDING,
+        force: args.force,
+    });
+    if let Some(target) = recording.filter(|t| !t.is_stdout()) {
+        target.check_file()?;
+    }
     let import = Import::new(args.commonroad.with.as_deref(), args.commonroad.ego())?;
     let file = import.load(&args.scenario)?;
     let options = RunOptions {
@@ -60,10 +85,6 @@ pub fn run(args: &RunArgs) -> anyhow::Result<u8> {
             .map_err(unwrap_scenario)?,
         None => egolab_study::run(&file, options).map_err(unwrap_scenario)?,
     };
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating {}", args.out.display()))?;
-    let frames_path = args.out.join("frames.json");
-    output::emit(Some(&frames_path), |w| egolab_frames::write_frames_json(w, &out.frames))?;
     let pairs: Vec<NamedPair> = out
         .pairs
         .iter()
@@ -73,24 +94,35 @@ pub fn run(args: &RunArgs) -> anyhow::Result<u8> {
             result: result.clone(),
         })
         .collect();
-    output::emit(Some(&args.out.join("metrics.json")), |w| {
-        egolab_frames::write_metrics_json(w, &out.config, &out.report, &pairs)
-    })?;
-    // The summary names the frames file relative to itself, so that it does not depend on
-    // where the run was written.
-    if let (Some(path), Some(bytes)) = (&args.record, &out.recording) {
-        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    // The folder is filled apart and renamed into place whole, so that its files are always
+    // of one run, however many run at once or are killed.
+    folder.write_folder(|dir| {
+        let file = |name: &str| -> anyhow::Result<std::io::BufWriter<std::fs::File>> {
+            let path = dir.join(name);
+            let file = std::fs::File::create(&path)
+                .with_context(|| format!("creating {}", path.display()))?;
+            Ok(std::io::BufWriter::new(file))
+        };
+        let mut frames = file("frames.json")?;
+        egolab_frames::write_frames_json(&mut frames, &out.frames)?;
+        frames.flush()?;
+        let mut metrics = file("metrics.json")?;
+        egolab_frames::write_metrics_json(&mut metrics, &out.config, &out.report, &pairs)?;
+        metrics.flush()?;
+        if !out.outcomes.is_empty() {
+            let mut text = serde_json::to_string_pretty(&outcomes_json(&out))?;
+            text.push('\n');
+            file("outcomes.json")?.write_all(text.as_bytes())?;
         }
-        output::emit(Some(path), |w| w.write_all(bytes))?;
+        // The summary names the frames file relative to itself, so that it does not depend on
+        // where the run was written.
+        let text = render(&args.scenario, Path::new("frames.json"), &out);
+        file("summary.md")?.write_all(text.as_bytes())?;
+        Ok(())
+    })?;
+    if let (Some(target), Some(bytes)) = (recording, &out.recording) {
+        output::emit(Some(target), |w| w.write_all(bytes))?;
     }
-    if !out.outcomes.is_empty() {
-        let mut text = serde_json::to_string_pretty(&outcomes_json(&out))?;
-        text.push('\n');
-        output::emit(Some(&args.out.join("outcomes.json")), |w| w.write_all(text.as_bytes()))?;
-    }
-    let text = render(&args.scenario, Path::new("frames.json"), &out);
-    output::emit(Some(&args.out.join("summary.md")), |w| w.write_all(text.as_bytes()))?;
     eprintln!(
         "egolab: {} episode{}, {} frames, {} collision{}: wrote frames.json, metrics.json and summary.md to {}",
         out.episodes,
@@ -104,7 +136,14 @@ pub fn run(args: &RunArgs) -> anyhow::Result<u8> {
 }
 
 /// `egolab calibrate`: the report, exit code 1 when a check fails.
-pub fn calibrate(scenario: &Path, episodes: Option<u64>, out: Option<&Path>) -> anyhow::Result<u8> {
+pub fn calibrate(
+    scenario: &Path,
+    episodes: Option<u64>,
+    out: Option<output::Target<'_, output::FileKind>>,
+) -> anyhow::Result<u8> {
+    if let Some(target) = out.filter(|t| !t.is_stdout()) {
+        target.check_file()?;
+    }
     let file = Import::default().load(scenario)?;
     let calibration =
         egolab_study::calibration::calibrate(&file, episodes).map_err(unwrap_scenario)?;

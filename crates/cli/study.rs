@@ -33,6 +33,13 @@ pub fn study(args: &StudyArgs) -> anyhow::Result<u8> {
         }
         None => Path::new("reports").join(files[0].0.name()),
     };
+    let target = crate::output::Target {
+        flag: "--out",
+        path: &out_dir,
+        kind: crate::output::STUDY,
+        force: args.force,
+    };
+    target.check_folder()?;
     let total: u64 = files.iter().map(|(f, _)| args.episodes.unwrap_or(f.episodes())).sum();
     let bar = crate::progress::episodes_bar(total, args.quiet);
     let tick = || bar.inc(1);
@@ -73,7 +80,13 @@ pub fn study(args: &StudyArgs) -> anyhow::Result<u8> {
     info.push(b'\n');
     let mut all: Vec<(String, Vec<u8>)> = files.into_iter().map(|f| (f.name, f.bytes)).collect();
     all.push(("run-info.json".into(), info));
-    crate::output::write_folder(&out_dir, &all)?;
+    target.write_folder(|dir| {
+        for (name, bytes) in &all {
+            let path = dir.join(name);
+            std::fs::write(&path, bytes).with_context(|| format!("writing {}", path.display()))?;
+        }
+        Ok(())
+    })?;
     eprintln!(
         "egolab: {} episodes x {} configurations in {elapsed:.1} s ({:.2} episodes/s, {:.0} pair-times/s): wrote {} files to {}",
         study.episodes,

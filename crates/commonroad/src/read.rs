@@ -11,8 +11,23 @@ use std::path::Path;
 /// Read the CommonRoad file at `path`.
 pub fn read(path: &Path) -> Result<CommonRoad, CommonRoadError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|source| CommonRoadError::Io { file: file.clone(), source })?;
+    let text = egolab_scenario::read_text(path).map_err(|err| match err {
+        egolab_scenario::TextError::Io { source, .. } => {
+            CommonRoadError::Io { file: file.clone(), source }
+        }
+        egolab_scenario::TextError::NotUtf8 { location, offset, byte } => {
+            CommonRoadError::Invalid {
+                file: file.clone(),
+                line: location.line as u32,
+                column: location.column as u32,
+                element: "xml".to_owned(),
+                message: format!(
+                    "not UTF-8 text: byte 0x{byte:02x} at offset {offset} (egolab reads UTF-8 \
+                     CommonRoad files)"
+                ),
+            }
+        }
+    })?;
     parse(&file, &text)
 }
 
@@ -30,6 +45,27 @@ pub fn parse(file: &str, text: &str) -> Result<CommonRoad, CommonRoadError> {
     })?;
     Reader { file, doc: &doc }.scenario()
 }
+
+/// CommonRoad's obstacle types (the XML schema's `obstacleType`, 2018b and 2020a; as
+/// commonroad-io's `ObstacleType`).
+const OBSTACLE_TYPES: [&str; 16] = [
+    "unknown",
+    "car",
+    "truck",
+    "bus",
+    "bicycle",
+    "pedestrian",
+    "priorityVehicle",
+    "parkedVehicle",
+    "constructionZone",
+    "train",
+    "roadBoundary",
+    "motorcycle",
+    "taxi",
+    "building",
+    "pillar",
+    "median",
+];
 
 struct Reader<'a, 'd> {
     file: &'a str,
@@ -82,6 +118,22 @@ impl<'a, 'd> Reader<'a, 'd> {
             self.error(value, "expected an <exact> value (intervals are not read)")
         })?;
         self.number(exact)
+    }
+
+    /// An obstacle's `<type>`, one of CommonRoad's obstacle types.
+    fn obstacle_type(&self, node: Node<'_, '_>) -> Result<String, CommonRoadError> {
+        let kind = node.text().unwrap_or("").trim();
+        if OBSTACLE_TYPES.contains(&kind) {
+            Ok(kind.to_owned())
+        } else {
+            Err(self.error(
+                node,
+                format!(
+                    "unknown obstacle type {kind:?}: expected one of {}",
+                    OBSTACLE_TYPES.join(", ")
+                ),
+            ))
+        }
     }
 
     fn point(&self, node: Node<'_, '_>) -> Result<Vec2, CommonRoadError> {
@@ -221,7 +273,7 @@ impl<'a, 'd> Reader<'a, 'd> {
         };
         Ok(Obstacle {
             id: self.attribute(node, "id")?,
-            kind: self.child(node, "type")?.text().unwrap_or("").trim().to_owned(),
+            kind: self.obstacle_type(self.child(node, "type")?)?,
             length: self.number(self.child(rectangle, "length")?)?,
             width: self.number(self.child(rectangle, "width")?)?,
             initial_state: self.state(self.child(node, "initialState")?)?,
@@ -317,6 +369,18 @@ impl<'a, 'd> Reader<'a, 'd> {
             Some(_) => Some(self.exact(node, "velocity")?),
             None => None,
         };
+        // The state's other values (acceleration, yaw rate, slip angle, ...) are not used, but
+        // a file whose numbers do not read is broken, and is refused as commonroad-io would.
+        for value in node.children().filter(|c| {
+            c.is_element()
+                && !["position", "time", "velocity", "orientation"].contains(&c.tag_name().name())
+        }) {
+            for number in value.descendants().filter(|d| {
+                ["exact", "intervalStart", "intervalEnd"].contains(&d.tag_name().name())
+            }) {
+                self.number(number)?;
+            }
+        }
         Ok(State {
             time_step: time as i64,
             position: self.point(point)?,

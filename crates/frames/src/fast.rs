@@ -59,7 +59,7 @@ impl<'a> Cursor<'a> {
         self.ws();
         let (value, end) = scan_number(self.text, self.pos).ok()?;
         self.pos = end;
-        Some(value)
+        egolab_geom::in_range(value).then_some(value)
     }
 
     fn non_negative(&mut self) -> Option<f64> {
@@ -173,7 +173,8 @@ fn poses(c: &mut Cursor<'_>) -> Option<Vec<TimedPose>> {
         poses.push(pose(c)?);
         Some(())
     })?;
-    Some(poses)
+    // An empty list breaks the format (eval-format.md: the pose at t = 0 is required).
+    (!poses.is_empty()).then_some(poses)
 }
 
 fn bbox(c: &mut Cursor<'_>) -> Option<Box2> {

@@ -22,6 +22,8 @@ pub(crate) enum Type {
     Point,
     /// An array of items of one type.
     Array(&'static Type),
+    /// An array of at least one item of one type.
+    NonEmpty(&'static Type),
     /// An object.
     Object(&'static ObjectSpec),
 }
@@ -107,7 +109,7 @@ pub(crate) static EGO: ObjectSpec = ObjectSpec {
         req("width", Type::NonNegative, "Width, metres."),
         req(
             "poses",
-            Type::Array(&Type::Object(&POSE)),
+            Type::NonEmpty(&Type::Object(&POSE)),
             "Poses at the evaluation times; at least one, the first at t = 0.",
         ),
     ],
@@ -128,8 +130,8 @@ pub(crate) static GROUND_TRUTH: ObjectSpec = ObjectSpec {
         ),
         opt(
             "poses",
-            Type::Array(&Type::Object(&POSE)),
-            "Poses at the first times of the ego's list; without it the object exists at t = 0 only.",
+            Type::NonEmpty(&Type::Object(&POSE)),
+            "Poses at the first times of the ego's list, at least the one at t = 0; without it the object exists at t = 0 only.",
         ),
         opt("class", Type::Text, "Class name; metrics are also reported per class."),
     ],
@@ -228,14 +230,15 @@ pub(crate) fn check(value: &Json, ty: &Type, path: &str, out: &mut Vec<Mismatch>
 fn check_at(value: &Json, ty: &Type, path: &Path<'_>, out: &mut Vec<Mismatch>) {
     let mut fail = |message: String| out.push((path.render(), message));
     match ty {
-        Type::Number => {
-            if value.as_f64().is_none() {
-                fail(format!("expected a number, found {}", value.type_name()));
-            }
-        }
+        Type::Number => match value.as_f64() {
+            None => fail(format!("expected a number, found {}", value.type_name())),
+            Some(x) if !egolab_geom::in_range(x) => fail(out_of_range(x)),
+            Some(_) => {}
+        },
         Type::NonNegative => match value.as_f64() {
             None => fail(format!("expected a non-negative number, found {}", value.type_name())),
             Some(x) if x < 0.0 => fail(format!("negative value {x}: expected a number >= 0")),
+            Some(x) if !egolab_geom::in_range(x) => fail(out_of_range(x)),
             Some(_) => {}
         },
         Type::Score => match value.as_f64() {
@@ -253,11 +256,24 @@ fn check_at(value: &Json, ty: &Type, path: &Path<'_>, out: &mut Vec<Mismatch>) {
             Some(s) => fail(format!("unsupported format {s:?}: expected {tag:?}")),
             None => fail(format!("expected the string {tag:?}, found {}", value.type_name())),
         },
-        Type::Point => {
-            if value.as_point().is_none() {
-                fail(format!("expected a point [x, y] of two numbers, found {}", describe(value)));
+        Type::Point => match value.as_point() {
+            None => {
+                fail(format!("expected a point [x, y] of two numbers, found {}", describe(value)))
             }
-        }
+            Some((x, y)) => {
+                if let Some(bad) = [x, y].into_iter().find(|v| !egolab_geom::in_range(*v)) {
+                    fail(out_of_range(bad));
+                }
+            }
+        },
+        Type::NonEmpty(item) => match value.as_array() {
+            Some([]) => fail(
+                "empty: at least one item (for poses: the pose at t = 0; a ground truth seen at \
+                 t = 0 only leaves `poses` out)"
+                    .to_owned(),
+            ),
+            _ => check_at(value, &Type::Array(item), path, out),
+        },
         Type::Array(item) => match (value.as_array(), value.as_point()) {
             (Some(items), _) => {
                 for (i, v) in items.iter().enumerate() {
@@ -272,6 +288,16 @@ fn check_at(value: &Json, ty: &Type, path: &Path<'_>, out: &mut Vec<Mismatch>) {
         },
         Type::Object(spec) => check_object(value, spec, path, out),
     }
+}
+
+/// The range every coordinate, size, angle and time is held to (`egolab_geom::in_range`).
+fn out_of_range(x: f64) -> String {
+    format!(
+        "{x} is outside the range egolab computes with exactly: 0, or a magnitude from {:e} to \
+         {:e} (docs/limits.md)",
+        egolab_geom::MIN_MAGNITUDE,
+        egolab_geom::MAX_MAGNITUDE
+    )
 }
 
 fn describe(value: &Json) -> String {
@@ -329,6 +355,7 @@ fn schema_of(ty: &Type) -> Value {
             json!({"type": "array", "prefixItems": [{"type": "number"}, {"type": "number"}], "minItems": 2, "maxItems": 2})
         }
         Type::Array(item) => json!({"type": "array", "items": schema_of(item)}),
+        Type::NonEmpty(item) => json!({"type": "array", "items": schema_of(item), "minItems": 1}),
         Type::Object(spec) => json!({"$ref": format!("#/$defs/{}", spec.name)}),
     }
 }

@@ -17,6 +17,24 @@ pub enum GeomError {
         /// The value given.
         value: f64,
     },
+    /// A coordinate, size or heading of a box is outside [`crate::in_range`].
+    #[error(
+        "box number {value} is outside the range the geometry computes with exactly (0, or a magnitude from 1e-100 to 1e9)"
+    )]
+    BoxOutOfRange {
+        /// The value given.
+        value: f64,
+    },
+    /// A vertex or point has a coordinate outside [`crate::in_range`].
+    #[error(
+        "coordinate {value} at vertex {index} is outside the range the geometry computes with exactly (0, or a magnitude from 1e-100 to 1e9)"
+    )]
+    VertexOutOfRange {
+        /// Index in the input list.
+        index: usize,
+        /// The coordinate.
+        value: f64,
+    },
     /// A vertex or point has a NaN or infinite coordinate.
     #[error("non-finite coordinate at vertex {index}")]
     NonFiniteVertex {

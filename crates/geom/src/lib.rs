@@ -9,6 +9,8 @@
 //! tests that decide collisions ([`ring_intersects_box`], [`points_intersect_box`]).
 //!
 //! Construction is the only fallible step: once a shape exists, everything on it is total.
+//! Constructors take numbers within [`in_range`] (0, or magnitudes from 1e-100 to 1e9), where
+//! the predicates are exact.
 //! This crate knows nothing of metrics, JSON or randomness.
 //!
 //! # Example
@@ -30,6 +32,7 @@ mod point_set;
 mod polygon;
 mod pose;
 pub mod predicates;
+mod range;
 mod region;
 mod star_overlap;
 mod star_polygon;
@@ -45,6 +48,7 @@ pub use oriented_box::Box2;
 pub use point_set::PointSet;
 pub use polygon::Polygon;
 pub use pose::{Pose2, RigidMotion, wrap_angle};
+pub use range::{MAX_MAGNITUDE, MIN_MAGNITUDE, in_range};
 pub use region::{Region, intersection_area, iou, triangulate};
 pub use star_polygon::{DEFAULT_DIRECTIONS, StarPolygon, square_directions};
 pub use vec2::Vec2;

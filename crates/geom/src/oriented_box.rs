@@ -15,10 +15,15 @@ pub struct Box2 {
 }
 
 impl Box2 {
-    /// A box, checked: finite numbers, non-negative sizes.
+    /// A box, checked: finite numbers within [`crate::in_range`], non-negative sizes.
     pub fn new(center: Vec2, length: f64, width: f64, theta: f64) -> Result<Box2, GeomError> {
         if !center.is_finite() || !theta.is_finite() || !length.is_finite() || !width.is_finite() {
             return Err(GeomError::NonFiniteBox);
+        }
+        if let Some(&value) =
+            [center.x, center.y, length, width, theta].iter().find(|x| !crate::in_range(**x))
+        {
+            return Err(GeomError::BoxOutOfRange { value });
         }
         if length < 0.0 {
             return Err(GeomError::NegativeSize { field: "length", value: length });

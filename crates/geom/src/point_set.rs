@@ -2,6 +2,16 @@
 
 use crate::{GeomError, Vec2};
 
+/// The first coordinate outside [`crate::in_range`], as an error.
+pub(crate) fn check_range(points: &[Vec2]) -> Result<(), GeomError> {
+    for (index, p) in points.iter().enumerate() {
+        if let Some(&value) = [p.x, p.y].iter().find(|x| !crate::in_range(**x)) {
+            return Err(GeomError::VertexOutOfRange { index, value });
+        }
+    }
+    Ok(())
+}
+
 /// A non-empty set of finite points (metrics.md "Shapes": a boundary may be a point set).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PointSet {
@@ -17,6 +27,7 @@ impl PointSet {
         if let Some(index) = points.iter().position(|p| !p.is_finite()) {
             return Err(GeomError::NonFiniteVertex { index });
         }
+        check_range(&points)?;
         Ok(PointSet { points })
     }
 

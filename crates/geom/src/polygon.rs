@@ -31,6 +31,7 @@ impl Polygon {
         if let Some(index) = vertices.iter().position(|p| !p.is_finite()) {
             return Err(GeomError::NonFiniteVertex { index });
         }
+        crate::point_set::check_range(vertices)?;
         // Keep each vertex's input index so that errors point at the user's own list.
         let mut ring: Vec<(usize, Vec2)> = Vec::with_capacity(vertices.len());
         for (index, &p) in vertices.iter().enumerate() {

@@ -43,4 +43,4 @@ pub mod foxglove;
 mod recording;
 
 pub use error::RecordError;
-pub use recording::{PLANNER_TOPIC, Recording, TOPICS, write_mcap};
+pub use recording::{LIBRARY_MARK, PLANNER_TOPIC, Recording, TOPICS, write_mcap};

@@ -109,10 +109,18 @@ fn label(at: Vec2, text: &str) -> TextPrimitive {
     }
 }
 
+/// What an egolab recording's MCAP header names as its library (followed by the version), so
+/// that `egolab run --record` recognises an earlier recording as its own to replace.
+pub const LIBRARY_MARK: &str = "egolab-recording/";
+
 /// The MCAP bytes of `recording`.
 pub fn write_mcap(recording: &Recording<'_>) -> Result<Vec<u8>, RecordError> {
-    let mut writer =
-        mcap::WriteOptions::new().compression(None).profile("").create(Cursor::new(Vec::new()))?;
+    let library = format!("{LIBRARY_MARK}{} (mcap-rust)", env!("CARGO_PKG_VERSION"));
+    let mut writer = mcap::WriteOptions::new()
+        .compression(None)
+        .profile("")
+        .library(library)
+        .create(Cursor::new(Vec::new()))?;
     let mut channels = BTreeMap::new();
     let mut schema = |writer: &mut mcap::Writer<Cursor<Vec<u8>>>,
                       topic: &str,

@@ -65,6 +65,23 @@ pub enum ScenarioError {
     Invalid(Vec<Problem>),
 }
 
+impl From<crate::TextError> for ScenarioError {
+    fn from(err: crate::TextError) -> ScenarioError {
+        match err {
+            crate::TextError::Io { file, source } => ScenarioError::Io { file, source },
+            crate::TextError::NotUtf8 { location, offset, byte } => {
+                ScenarioError::Syntax(Problem {
+                    location: Some(location),
+                    field: String::new(),
+                    message: format!(
+                        "not UTF-8 text: byte 0x{byte:02x} at offset {offset} (the file must be UTF-8)"
+                    ),
+                })
+            }
+        }
+    }
+}
+
 impl ScenarioError {
     /// Every problem found (one for a syntax error, none for an IO error).
     pub fn problems(&self) -> &[Problem] {

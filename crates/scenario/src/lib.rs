@@ -33,6 +33,7 @@ mod de;
 pub mod draw;
 mod error;
 mod expect;
+pub mod limits;
 mod perception;
 mod road;
 mod scenario;
@@ -58,7 +59,7 @@ pub use perception::{
 pub use road::{ArcSegment, Lane, Road, Segment, StartPose};
 pub use scenario::{BoundarySource, GroundTruth, Lidar, Mount, Scenario, Timing};
 pub use schema::scenario_schema;
-pub use source::Source;
+pub use source::{Source, TextError, read_text};
 pub use validate::whole_multiple;
 
 use std::path::Path;
@@ -96,10 +97,8 @@ impl Preset {
 impl ScenarioFile {
     /// Read and check the file at `path`.
     pub fn load(path: &Path) -> Result<ScenarioFile, ScenarioError> {
-        let name = path.display().to_string();
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| ScenarioError::Io { file: name.clone(), source })?;
-        ScenarioFile::from_source(Source::new(name, text))
+        let text = source::read_text(path)?;
+        ScenarioFile::from_source(Source::new(path.display().to_string(), text))
     }
 
     /// Check `source` as a scenario: its syntax, its types, and the rules of
@@ -224,12 +223,7 @@ fn located(source: &Source, problems: Vec<(String, String)>) -> Result<(), Scena
     if problems.is_empty() {
         Ok(())
     } else {
-        Err(ScenarioError::Invalid(
-            problems
-                .into_iter()
-                .map(|(field, message)| source.problem_at(&field, message))
-                .collect(),
-        ))
+        Err(ScenarioError::Invalid(source.problems_at(problems)))
     }
 }
 
@@ -288,10 +282,12 @@ fn read_preset(
     field: &str,
 ) -> Result<Preset, ScenarioError> {
     let path = preset_path(dir, preset);
-    let text = std::fs::read_to_string(&path).map_err(|err| {
-        ScenarioError::Invalid(vec![
-            scenario.problem_at(field, format!("cannot read the preset {}: {err}", path.display())),
-        ])
+    let text = source::read_text(&path).map_err(|err| match err {
+        TextError::Io { source, .. } => ScenarioError::Invalid(vec![
+            scenario
+                .problem_at(field, format!("cannot read the preset {}: {source}", path.display())),
+        ]),
+        not_utf8 => not_utf8.into(),
     })?;
     Ok(Preset { source: Source::new(path.display().to_string(), text) })
 }

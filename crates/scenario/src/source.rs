@@ -1,6 +1,11 @@
 //! A scenario file's text, and the way from a field path or a byte span to a line and column.
 
 use crate::error::{Location, Problem, ScenarioError};
+use std::path::Path;
+
+/// At most this many problems of one file are listed; the rest are counted (as the frames
+/// reader does).
+pub const MAX_PROBLEMS: usize = 200;
 use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
@@ -52,12 +57,63 @@ impl Source {
     /// A problem at `field` (a path such as `objects[2].speed`), located at the deepest part of
     /// the path present in the file: a field left to its default is reported where its table is.
     pub fn problem_at(&self, field: &str, message: impl Into<String>) -> Problem {
-        let offset = self.document().ok().map_or(0, |doc| span_of_path(&doc, field));
-        Problem {
-            location: Some(self.location(offset)),
-            field: field.to_owned(),
-            message: message.into(),
+        self.problems_at(vec![(field.to_owned(), message.into())]).remove(0)
+    }
+
+    /// Problems at fields (`(field, message)`), located as [`Source::problem_at`] does, in one
+    /// parse of the file and one pass over its text, so that the cost is linear in the file
+    /// and in the number of problems. The first [`MAX_PROBLEMS`] are kept; a last, unlocated
+    /// problem counts the rest.
+    pub fn problems_at(&self, problems: Vec<(String, String)>) -> Vec<Problem> {
+        let total = problems.len();
+        let doc = self.document().ok();
+        let kept: Vec<(String, String)> = problems.into_iter().take(MAX_PROBLEMS).collect();
+        let offsets: Vec<usize> = kept
+            .iter()
+            .map(|(field, _)| doc.as_ref().map_or(0, |d| span_of_path(d, field)))
+            .collect();
+        let mut out: Vec<Problem> = kept
+            .into_iter()
+            .zip(self.locations(&offsets))
+            .map(|((field, message), location)| Problem {
+                location: Some(location),
+                field,
+                message,
+            })
+            .collect();
+        if total > MAX_PROBLEMS {
+            out.push(Problem {
+                location: None,
+                field: String::new(),
+                message: format!("... and {} more problems", total - MAX_PROBLEMS),
+            });
         }
+        out
+    }
+
+    /// The lines and columns of `offsets`, in one pass over the text.
+    fn locations(&self, offsets: &[usize]) -> Vec<Location> {
+        let mut order: Vec<usize> = (0..offsets.len()).collect();
+        order.sort_by_key(|&i| offsets[i]);
+        let mut out = vec![None; offsets.len()];
+        let (mut line, mut column) = (1, 1);
+        let mut chars = self.text.char_indices().peekable();
+        for i in order {
+            let target = offsets[i].min(self.text.len());
+            while let Some(&(at, c)) = chars.peek() {
+                if at >= target {
+                    break;
+                }
+                chars.next();
+                if c == '\n' {
+                    (line, column) = (line + 1, 1);
+                } else {
+                    column += 1;
+                }
+            }
+            out[i] = Some(Location { file: self.name.clone(), line, column });
+        }
+        out.into_iter().map(|l| l.expect("every offset located")).collect()
     }
     /// The index of the element of the top-level array `key` that byte `offset` falls in: the
     /// last to start at or before it (an array of tables' element spans only its header).
@@ -66,6 +122,46 @@ impl Source {
         let (_, value) = doc.get_ref().iter().find(|(k, _)| k.get_ref() == key)?;
         value.get_ref().as_array()?.iter().rposition(|item| item.span().start <= offset)
     }
+}
+
+/// Why a text file (a scenario, preset, settings, CommonRoad or baseline file) could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum TextError {
+    /// The file could not be read.
+    #[error("cannot read {file}")]
+    Io {
+        /// The file as the user named it.
+        file: String,
+        /// The underlying error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A byte that is not UTF-8, where it is.
+    #[error(
+        "{location}: not UTF-8 text: byte 0x{byte:02x} at offset {offset} (the file must be UTF-8)"
+    )]
+    NotUtf8 {
+        /// Its line and column (in characters, from the valid text before it).
+        location: Location,
+        /// Its byte offset.
+        offset: usize,
+        /// The byte.
+        byte: u8,
+    },
+}
+
+/// The text of the file at `path`, or where its first byte that is not UTF-8 is.
+pub fn read_text(path: &Path) -> Result<String, TextError> {
+    let file = path.display().to_string();
+    let bytes =
+        std::fs::read(path).map_err(|source| TextError::Io { file: file.clone(), source })?;
+    String::from_utf8(bytes).map_err(|err| {
+        let offset = err.utf8_error().valid_up_to();
+        let bytes = err.into_bytes();
+        let valid = std::str::from_utf8(&bytes[..offset]).unwrap_or_default();
+        let location = Source::new(file, valid.to_owned()).location(offset);
+        TextError::NotUtf8 { location, offset, byte: bytes[offset] }
+    })
 }
 
 /// The start of the span of the deepest node along `path` (`a.b[2].c`).

@@ -89,6 +89,7 @@ pub(crate) fn validate(scenario: &Scenario) -> Vec<FieldProblem> {
             }
         }
     }
+    check.problems.extend(crate::limits::check(scenario));
     check.problems
 }
 

@@ -106,12 +106,14 @@ impl Episode {
         let horizon = steps as f64 * timing.dt;
         let road = RoadMap::new(&scenario.road);
         let outline = |vehicle: &Vehicle, field: &str| {
-            Outline::new(vehicle, &mut draw::stream(seed, episode, field))
+            Outline::new(vehicle, &mut draw::stream(seed, episode, field)).map_err(|err| {
+                Invalid::new(field, format!("the outline of these sizes cannot be drawn: {err}"))
+            })
         };
         let mut problems = Vec::new();
         let mut actors = Vec::new();
 
-        let ego_outline = outline(&scenario.ego.vehicle, "ego.vehicle");
+        let ego_outline = outline(&scenario.ego.vehicle, "ego.vehicle").map_err(|p| vec![p])?;
         let closed = scenario.mode == Mode::ClosedLoop;
         // In closed loop the planner sets the speed: the drive gives the route, start and top
         // speed, and its scripted changes are not followed.
@@ -158,7 +160,13 @@ impl Episode {
         }
         for (idx, object) in scenario.objects.iter().enumerate() {
             let at = format!("objects[{idx}]");
-            let body = outline(&object.vehicle, &format!("{at}.vehicle"));
+            let body = match outline(&object.vehicle, &format!("{at}.vehicle")) {
+                Ok(body) => body,
+                Err(problem) => {
+                    problems.push(problem);
+                    continue;
+                }
+            };
             let field = format!("{at}.behaviour.{}", object.behaviour.name());
             let motion = match &object.behaviour {
                 Behaviour::Parked(parked) => {

@@ -124,7 +124,11 @@ impl Profile {
 
 impl Outline {
     /// The outline of `vehicle`, sizes not given drawn from its type's distribution with `rng`.
-    pub fn new(vehicle: &Vehicle, rng: &mut ChaCha8Rng) -> Outline {
+    ///
+    /// Within the scenario reader's size range (`egolab_scenario::limits::SIZE_RANGE`) the
+    /// outline is simple by construction (tested); the error is the last line of defence
+    /// against sizes the geometry cannot draw, so that no accepted file panics.
+    pub fn new(vehicle: &Vehicle, rng: &mut ChaCha8Rng) -> Result<Outline, egolab_geom::GeomError> {
         let k = kind(vehicle.kind);
         let mut size = |(mean, sd): (f64, f64)| {
             (mean + sd * draw::standard_normal(rng).clamp(-2.0, 2.0)).max(0.2)
@@ -143,10 +147,10 @@ impl Outline {
         // Drawn after the sizes, so giving it does not change them.
         let reflectivity = vehicle.reflectivity.unwrap_or_else(|| 0.1 + 0.9 * draw::unit(rng));
         let (ring, parts) = with_mirrors(body, length, width, mirror);
-        let polygon = Polygon::new(&ring).expect("outlines are simple by construction (tested)");
+        let polygon = Polygon::new(&ring)?;
         // `with_mirrors` leaves them off when rounded corners leave no straight side for them.
         let mirror = if parts.len() > 1 { mirror } else { 0.0 };
-        Outline {
+        Ok(Outline {
             kind: vehicle.kind,
             length,
             width,
@@ -156,7 +160,7 @@ impl Outline {
             mirror,
             profile: Profile { shoulder: k.profile.0, roof: k.profile.1, tumblehome: k.profile.2 },
             reflectivity,
-        }
+        })
     }
 
     /// The tight box's size (length, width): mirrors widen it. Centred on the body's centre.
@@ -307,7 +311,8 @@ mod tests {
     fn every_type_gives_simple_outlines_inside_their_tight_box() {
         for kind in KINDS {
             for episode in 0..50 {
-                let outline = Outline::new(&vehicle(kind), &mut stream(3, episode, "size"));
+                let outline =
+                    Outline::new(&vehicle(kind), &mut stream(3, episode, "size")).unwrap();
                 let (length, width) = outline.tight_size();
                 let (min, max) = (outline.polygon.min(), outline.polygon.max());
                 // The outline touches its tight box on all four sides.
@@ -329,7 +334,7 @@ mod tests {
     fn a_sedan_with_mirrors_has_them_in_the_ring_and_as_colliders() {
         let mut v = vehicle(VehicleKind::Sedan);
         (v.length, v.width) = (Some(4.6), Some(1.9));
-        let outline = Outline::new(&v, &mut stream(0, 0, "size"));
+        let outline = Outline::new(&v, &mut stream(0, 0, "size")).unwrap();
         assert_eq!(outline.parts.len(), 3);
         assert_eq!(outline.tight_size(), (4.6, 1.9 + 2.0 * 0.18));
         // Body: 6 corners, 4 rounded with 7 points each, 2 sharp; mirrors: 4 points each.
@@ -342,7 +347,11 @@ mod tests {
         // 400 sedans: the mean length is 4.63 within 4 standard errors (truncation at 2 sd
         // keeps the mean; the sd shrinks to 0.88 of 0.43).
         let lengths: Vec<f64> = (0..400)
-            .map(|e| Outline::new(&vehicle(VehicleKind::Sedan), &mut stream(9, e, "size")).length)
+            .map(|e| {
+                Outline::new(&vehicle(VehicleKind::Sedan), &mut stream(9, e, "size"))
+                    .unwrap()
+                    .length
+            })
             .collect();
         let mean = lengths.iter().sum::<f64>() / 400.0;
         assert!((mean - 4.63).abs() < 4.0 * 0.43 / 20.0, "{mean}");

@@ -6,7 +6,7 @@ use egolab_metrics::{Config, Evaluation, Frame, PairResult, Report};
 use egolab_perception::Counts;
 use egolab_record::{RecordError, Recording};
 use egolab_scenario::{
-    Detector, Draw, PerceptionModel, Preset, Problem, Scenario, ScenarioError, ScenarioFile,
+    Detector, Draw, PerceptionModel, Preset, Scenario, ScenarioError, ScenarioFile,
 };
 use egolab_sim::Episode;
 use egolab_sim::closed_loop::Outcomes;
@@ -123,13 +123,14 @@ pub(crate) fn episode_of(
     episode_idx: u64,
 ) -> Result<Episode, ScenarioError> {
     Episode::new(scenario, seed, episode_idx).map_err(|problems| {
-        let located: Vec<Problem> = problems
-            .into_iter()
-            .map(|p| {
-                file.source().problem_at(&p.field, format!("episode {episode_idx}: {}", p.message))
-            })
-            .collect();
-        ScenarioError::Invalid(located)
+        ScenarioError::Invalid(
+            file.source().problems_at(
+                problems
+                    .into_iter()
+                    .map(|p| (p.field, format!("episode {episode_idx}: {}", p.message)))
+                    .collect(),
+            ),
+        )
     })
 }
 
