@@ -40,10 +40,10 @@ pub const CHECK: FileKind = FileKind(&[b"\"format\": \"egolab.check/1\""]);
 pub const JUNIT: FileKind = FileKind(&[b"<testsuites name=\"egolab check\""]);
 /// `egolab run --record`: MCAP whose header names egolab as the library.
 pub const RECORDING: FileKind = FileKind(&[egolab_record::LIBRARY_MARK.as_bytes()]);
-/// `egolab run --out`.
+/// `egolab run --out` (with a recording `--record DIR/NAME.mcap` inside it).
 pub const RUN: FolderKind = FolderKind {
     names: &["frames.json", "metrics.json", "summary.md", "outcomes.json"],
-    endings: &[],
+    endings: &[".mcap"],
 };
 /// `egolab study --out`.
 pub const STUDY: FolderKind = FolderKind {
@@ -410,7 +410,15 @@ pub fn cleanup_on_signal() {
     let _ = ctrlc::set_handler(|| {
         let paths = std::mem::take(&mut *TEMPORARIES.lock().unwrap_or_else(|e| e.into_inner()));
         for path in paths {
-            remove_any(&path);
+            // The writer goes on while this runs: a file it creates between the listing and
+            // the removal of a folder makes one pass fail, and once the folder is gone it
+            // can create none.
+            for _ in 0..100 {
+                remove_any(&path);
+                if std::fs::symlink_metadata(&path).is_err() {
+                    break;
+                }
+            }
         }
         std::process::exit(130);
     });

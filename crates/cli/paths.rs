@@ -39,11 +39,22 @@ pub fn scenario_files(given: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
     Ok(out)
 }
 
+/// A `--with` settings file, read.
+#[derive(Clone, Debug)]
+pub struct SettingsFile {
+    /// As given.
+    pub path: PathBuf,
+    /// Its text, to locate the problems of the fields it sets.
+    pub source: Source,
+    /// What it sets.
+    pub settings: Settings,
+}
+
 /// How CommonRoad files become scenarios: the companion settings (`--with`) and who the ego is.
 #[derive(Clone, Debug, Default)]
 pub struct Import {
-    /// The settings file, read, and its path.
-    pub settings: Option<(PathBuf, Settings)>,
+    /// The settings file, if given.
+    pub settings: Option<SettingsFile>,
     /// The ego, over the settings' choice.
     pub ego: Option<Ego>,
 }
@@ -54,7 +65,13 @@ impl Import {
         let settings = with
             .map(|path| -> anyhow::Result<_> {
                 let text = egolab_scenario::read_text(path)?;
-                Ok((path.to_owned(), Settings::parse(&path.display().to_string(), &text)?))
+                let name = path.display().to_string();
+                let settings = Settings::parse(&name, &text)?;
+                Ok(SettingsFile {
+                    path: path.to_owned(),
+                    source: Source::new(name, text),
+                    settings,
+                })
             })
             .transpose()?;
         Ok(Import { settings, ego })
@@ -65,7 +82,7 @@ impl Import {
     fn scenarios_toml(&self, path: &Path, default: Ego) -> anyhow::Result<Vec<String>> {
         let cr = egolab_commonroad::read(path)?;
         let fallback = Settings::default();
-        let settings = self.settings.as_ref().map_or(&fallback, |(_, s)| s);
+        let settings = self.settings.as_ref().map_or(&fallback, |s| &s.settings);
         let file = path.display().to_string();
         Ok(egolab_commonroad::scenarios_toml(&cr, &file, settings, self.ego, default)?)
     }
@@ -73,7 +90,7 @@ impl Import {
     /// Where the presets the scenario names are read: `detectors/` beside the settings file,
     /// else the shipped `scenarios/detectors/` (of the working folder, else of this checkout).
     pub fn presets(&self) -> PathBuf {
-        if let Some((path, _)) = &self.settings {
+        if let Some(SettingsFile { path, .. }) = &self.settings {
             return path.parent().unwrap_or(Path::new("")).to_owned();
         }
         let here = Path::new("scenarios");
@@ -121,7 +138,19 @@ impl Import {
     fn file_of(&self, path: &Path, text: String) -> anyhow::Result<ScenarioFile> {
         let source = Source::new(path.display().to_string(), text);
         ScenarioFile::from_source_with_presets(source, &self.presets()).map_err(|err| {
-            let with = self.settings.as_ref().map(|(p, _)| format!(" --with {}", p.display()));
+            // A problem of a field the settings file sets is shown where that file sets it.
+            let err = match &self.settings {
+                Some(settings) => err.map_problems(|mut problem| {
+                    if let Some(at) =
+                        Some(&problem.field).filter(|f| !f.is_empty()).and_then(|f| settings.source.find(f))
+                    {
+                        problem.location = Some(at);
+                    }
+                    problem
+                }),
+                None => err,
+            };
+            let with = self.settings.as_ref().map(|s| format!(" --with {}", s.path.display()));
             anyhow::Error::new(err).context(format!(
                 "{} as a scenario is invalid (the lines are those of `egolab import {}{} --out FILE`)",
                 path.display(),

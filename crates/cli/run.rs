@@ -94,6 +94,11 @@ pub fn run(args: &RunArgs) -> anyhow::Result<u8> {
             result: result.clone(),
         })
         .collect();
+    // A recording named inside the folder goes in with the rest (written after the swap, it
+    // would be lost to, or survive from, another run).
+    let recording_inside = recording
+        .filter(|t| t.path.parent() == Some(args.out.as_path()))
+        .and_then(|t| t.path.file_name());
     // The folder is filled apart and renamed into place whole, so that its files are always
     // of one run, however many run at once or are killed.
     folder.write_folder(|dir| {
@@ -118,9 +123,12 @@ pub fn run(args: &RunArgs) -> anyhow::Result<u8> {
         // where the run was written.
         let text = render(&args.scenario, Path::new("frames.json"), &out);
         file("summary.md")?.write_all(text.as_bytes())?;
+        if let (Some(name), Some(bytes)) = (recording_inside, &out.recording) {
+            std::fs::write(dir.join(name), bytes)?;
+        }
         Ok(())
     })?;
-    if let (Some(target), Some(bytes)) = (recording, &out.recording) {
+    if let (Some(target), Some(bytes), None) = (recording, &out.recording, recording_inside) {
         output::emit(Some(target), |w| w.write_all(bytes))?;
     }
     eprintln!(

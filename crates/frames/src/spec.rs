@@ -293,7 +293,7 @@ fn check_at(value: &Json, ty: &Type, path: &Path<'_>, out: &mut Vec<Mismatch>) {
 /// The range every coordinate, size, angle and time is held to (`egolab_geom::in_range`).
 fn out_of_range(x: f64) -> String {
     format!(
-        "{x} is outside the range egolab computes with exactly: 0, or a magnitude from {:e} to \
+        "{x:e} is outside the range egolab computes with exactly: 0, or a magnitude from {:e} to \
          {:e} (docs/limits.md)",
         egolab_geom::MIN_MAGNITUDE,
         egolab_geom::MAX_MAGNITUDE

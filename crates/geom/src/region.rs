@@ -13,7 +13,7 @@
 
 use crate::polygon::signed_area;
 use crate::predicates::orient;
-use crate::star_overlap::{is_star_about, star_intersection_area};
+use crate::star_overlap::{angles_rise_about, is_star_about, star_intersection_area};
 use crate::{Box2, Polygon, Vec2};
 use std::cell::RefCell;
 use std::cmp::Ordering;
@@ -83,7 +83,11 @@ fn polygon_polygon(p: &Polygon, q: &Polygon) -> f64 {
     }
     // Star polygons about a common point (StarPoly shapes and outlines near one centre).
     for c in [q.centroid(), p.centroid()] {
-        if is_star_about(p.vertices(), c) && is_star_about(q.vertices(), c) {
+        if is_star_about(p.vertices(), c)
+            && is_star_about(q.vertices(), c)
+            && angles_rise_about(p.vertices(), c)
+            && angles_rise_about(q.vertices(), c)
+        {
             return star_intersection_area(p.vertices(), q.vertices(), c);
         }
     }
@@ -334,5 +338,26 @@ mod tests {
         assert!((total - comb.area()).abs() < 1e-12);
         assert_eq!(comb.area(), 6.0);
         assert_eq!(intersection_area(Region::Polygon(&comb), Region::Polygon(&comb)), 6.0);
+    }
+
+    /// Found by fuzzing (fuzz/fuzz_targets/geometry.rs): a ring star-shaped about its
+    /// centroid exactly, two of whose vertices (1.5e-47 m apart, 9e-12 m from the centroid)
+    /// lie in one direction in floating point. The angular sweep misordered them and gave
+    /// an intersection with itself of 0; the ring is clipped instead.
+    #[test]
+    fn a_star_ring_whose_directions_round_together_still_overlaps_itself_whole() {
+        let ring = [
+            Vec2::new(4.667261458395856e-62, 4.667261458395856e-62),
+            Vec2::new(-2.7049442424493675e-11, 4.667461024425733e-62),
+            Vec2::new(4.6672614583958596e-62, -2.704944242449323e-11),
+            Vec2::new(1.518989816234456e-47, 4.667261458428268e-62),
+        ];
+        let p = Polygon::new(&ring).unwrap();
+        // The triangle of legs 2.7049442424e-11: area half their product.
+        assert!(
+            (p.area() / (0.5 * 2.7049442424493675e-11 * 2.704944242449323e-11) - 1.0).abs() < 1e-9
+        );
+        let both = intersection_area(Region::Polygon(&p), Region::Polygon(&p));
+        assert!((both / p.area() - 1.0).abs() < 1e-9, "{both} of {}", p.area());
     }
 }

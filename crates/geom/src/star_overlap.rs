@@ -20,6 +20,23 @@ pub(crate) fn is_star_about(ring: &[Vec2], c: Vec2) -> bool {
         .all(|i| orient(c, ring[i], ring[if i + 1 == n { 0 } else { i + 1 }]) == Ordering::Greater)
 }
 
+/// Whether the sweep can order `ring`'s vertices about `c` in floating point: their computed
+/// angles rise strictly around the ring but for one wrap. A ring star-shaped about `c`
+/// exactly ([`is_star_about`]) can still have two vertices whose directions from `c` round to
+/// one (a vertex 1e-47 m from another, 1e-11 m from `c`: found by fuzzing); the sweep would
+/// misorder them, so the caller clips instead.
+pub(crate) fn angles_rise_about(ring: &[Vec2], c: Vec2) -> bool {
+    let angle = |v: Vec2| crate::hull::diamond_angle(v - c);
+    let n = ring.len();
+    let descents = (0..n)
+        .filter(|&i| {
+            let (a, b) = (angle(ring[i]), angle(ring[if i + 1 == n { 0 } else { i + 1 }]));
+            a >= b
+        })
+        .count();
+    descents == 1
+}
+
 /// One polygon seen from the centre: its vertices from the one of smallest angle on.
 struct Fan<'a> {
     ring: &'a [Vec2],

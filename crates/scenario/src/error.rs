@@ -83,6 +83,17 @@ impl From<crate::TextError> for ScenarioError {
 }
 
 impl ScenarioError {
+    /// The same error with each problem passed through `f` (to locate it elsewhere).
+    pub fn map_problems(self, mut f: impl FnMut(Problem) -> Problem) -> ScenarioError {
+        match self {
+            ScenarioError::Syntax(problem) => ScenarioError::Syntax(f(problem)),
+            ScenarioError::Invalid(problems) => {
+                ScenarioError::Invalid(problems.into_iter().map(f).collect())
+            }
+            io => io,
+        }
+    }
+
     /// Every problem found (one for a syntax error, none for an IO error).
     pub fn problems(&self) -> &[Problem] {
         match self {

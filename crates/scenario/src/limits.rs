@@ -17,7 +17,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 /// default 0.05 s step.
 pub const MAX_STEPS: f64 = 1e6;
 /// Road users besides the ego.
-pub const MAX_OBJECTS: usize = 1_000;
+pub const MAX_OBJECTS: usize = 500;
 /// Poses recorded per episode, steps x road users (32 bytes each: 320 MB at the limit).
 pub const MAX_BODY_STEPS: f64 = 1e7;
 /// Rays per lidar scan, `2 pi / resolution` (the default: 1,800).

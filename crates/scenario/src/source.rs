@@ -91,6 +91,14 @@ impl Source {
         out
     }
 
+    /// Where `field` is written in this file, if every step of its path is (a problem of a
+    /// document merged from several files belongs to the one that wrote the field).
+    pub fn find(&self, field: &str) -> Option<Location> {
+        let doc = self.document().ok()?;
+        let walk = walk_path(&doc, field);
+        walk.complete.then(|| self.location(walk.offset))
+    }
+
     /// The lines and columns of `offsets`, in one pass over the text.
     fn locations(&self, offsets: &[usize]) -> Vec<Location> {
         let mut order: Vec<usize> = (0..offsets.len()).collect();
@@ -166,6 +174,18 @@ pub fn read_text(path: &Path) -> Result<String, TextError> {
 
 /// The start of the span of the deepest node along `path` (`a.b[2].c`).
 fn span_of_path(doc: &Spanned<DeTable<'_>>, path: &str) -> usize {
+    walk_path(doc, path).offset
+}
+
+/// How far a path reaches into a document.
+struct Walk {
+    /// The start of the deepest node found.
+    offset: usize,
+    /// Whether every step was found.
+    complete: bool,
+}
+
+fn walk_path(doc: &Spanned<DeTable<'_>>, path: &str) -> Walk {
     let mut offset = doc.span().start;
     let mut table = Some(doc.get_ref());
     let mut value: Option<&Spanned<DeValue<'_>>> = None;
@@ -189,10 +209,10 @@ fn span_of_path(doc: &Spanned<DeTable<'_>>, path: &str) -> usize {
                 value = Some(v);
                 table = None;
             }
-            None => break,
+            None => return Walk { offset, complete: false },
         }
     }
-    offset
+    Walk { offset, complete: true }
 }
 
 enum Step<'a> {
