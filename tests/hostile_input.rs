@@ -349,6 +349,11 @@ fn commonroad_files_that_ask_too_much_or_break_the_format_are_located_errors() {
         commonroad("0.1", &stacked, &[ego()]),
         "10000 objects, above the limit of 500",
     );
+    // 10,000 recorded vehicles off the road (the probe: over 60 s): refused by count.
+    let many: Vec<Obstacle> = std::iter::once(ego())
+        .chain((0..10_000).map(|i| Obstacle::car(2 + i, 0.0, 500.0 + 10.0 * i as f64, 2)))
+        .collect();
+    check("many.xml", commonroad("0.1", "", &many), "10000 objects, above the limit of 500");
     // 400 recorded vehicles off the road (the probe: over 60 s with 10,000, now above the
     // object limit): linear, capped at 200.
     let off: Vec<Obstacle> = std::iter::once(ego())

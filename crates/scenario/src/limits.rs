@@ -22,8 +22,10 @@ pub const MAX_OBJECTS: usize = 500;
 pub const MAX_BODY_STEPS: f64 = 1e7;
 /// Rays per lidar scan, `2 pi / resolution` (the default: 1,800).
 pub const MAX_RAYS_PER_SCAN: f64 = 1e5;
-/// Rays cast per episode, scans x rays per scan (about 70 ns each: 7 s at the limit).
-pub const MAX_RAYS_PER_EPISODE: f64 = 1e8;
+/// Rays cast per episode, scans x rays per scan: each hit is a point kept with the episode
+/// (16 bytes: 320 MB at the limit) and costs about 70 ns (1.4 s). The default lidar casts
+/// 360,000 in a 20 s episode.
+pub const MAX_RAYS_PER_EPISODE: f64 = 2e7;
 /// Episodes a file may ask for (the command line's `--episodes` has the same bound).
 pub const MAX_EPISODES: u64 = 1_000_000;
 /// Trajectory samples over all road users of a scenario.
