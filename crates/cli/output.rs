@@ -159,10 +159,7 @@ impl Target<'_, FileKind> {
             FileType::Special(_) if self.force => Ok(Place::Into),
             FileType::Special(what) => Err(self.refuse(
                 format!("is {what}, not a regular file; egolab does not replace it"),
-                Some(&format!(
-                    "add --force to write into it as it is{}",
-                    if self.kind_allows_stdout() { ", or use --out - and redirect" } else { "" }
-                )),
+                Some("add --force to write into it as it is"),
             )),
             FileType::File if self.force || carries_mark(self.path, self.kind.0) => {
                 Ok(Place::Replace)
@@ -171,10 +168,6 @@ impl Target<'_, FileKind> {
                 Err(self.refuse_unforced("exists and is not an output of this command"))
             }
         }
-    }
-
-    fn kind_allows_stdout(&self) -> bool {
-        self.flag == "--out"
     }
 
     /// Runs `write` on this file: through a temporary file beside it and a rename (or into a

@@ -35,7 +35,8 @@ pub const MAX_POLYLINE_POINTS: usize = 1_000_000;
 
 /// Lengths and widths of vehicles, metres: from a toy car to the longest road train.
 pub const SIZE_RANGE: (f64, f64) = (0.01, 100.0);
-/// Coordinates, lengths and radii of the road and of recorded samples, metres in magnitude.
+/// Coordinates, lengths and radii of the road and of recorded samples, metres in magnitude
+/// (and the samples' times and headings, seconds and radians).
 pub const MAX_COORDINATE: f64 = 1e7;
 
 static LIFTED: AtomicBool = AtomicBool::new(false);
@@ -181,6 +182,7 @@ fn ranges(scenario: &Scenario) -> Vec<FieldProblem> {
         let at = format!("road.lanes[{idx}]");
         coordinate(format!("{at}.start.x"), lane.start.x);
         coordinate(format!("{at}.start.y"), lane.start.y);
+        coordinate(format!("{at}.start.heading"), lane.start.heading);
         coordinate(format!("{at}.width"), lane.width);
         for (seg, segment) in lane.segments.iter().enumerate() {
             let at = format!("{at}.segments[{seg}]");
@@ -204,9 +206,11 @@ fn ranges(scenario: &Scenario) -> Vec<FieldProblem> {
         _ => None,
     });
     for (at, trajectory) in samples.chain(objects) {
+        // Times and headings too: a sample at 1e300 s or of 1e300 rad is no recording.
         for (i, row) in trajectory.samples.iter().enumerate() {
-            coordinate(format!("{at}[{i}][1]"), row[1]);
-            coordinate(format!("{at}[{i}][2]"), row[2]);
+            for (column, value) in row.iter().enumerate() {
+                coordinate(format!("{at}[{i}][{column}]"), *value);
+            }
         }
     }
     let vehicles = std::iter::once(("ego.vehicle".to_owned(), &scenario.ego.vehicle)).chain(
