@@ -18,3 +18,4 @@ mod out_paths;
 mod recording;
 mod scenario_library;
 mod schema;
+mod tidy;
