@@ -356,3 +356,46 @@ fn an_ego_with_a_drive_and_a_trajectory_or_replayed_in_closed_loop_is_located() 
     let closed = format!("mode = \"closed-loop\"\n{}", head.replacen(DRIVE, REPLAY, 1));
     rejects(head, &closed, "10:1: ego.trajectory: ", "closed loop needs an `ego.drive`");
 }
+
+/// Built-in presets (issue 17): a scenario in an empty folder outside the checkout that names
+/// `pvrcnn-like` runs, with the same detections as beside the shipped presets; a file
+/// `detectors/NAME.toml` beside it overrides the built-in one; `egolab presets` lists the
+/// five shipped ones.
+#[test]
+fn built_in_presets_are_found_from_any_folder_and_a_file_beside_overrides_them() {
+    let dir = std::env::temp_dir().join(format!("egolab-presets-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let scenario = format!(
+        "[perception]\nmodel.detector = {{ preset = \"pvrcnn-like\", shape = \"box\" }}\n{BASE}"
+    );
+    std::fs::write(dir.join("s.toml"), &scenario).unwrap();
+    let out = egolab(&dir, &["run", "s.toml", "--out", "built-in"]);
+    assert!(out.status.success(), "{}", text(&out).1);
+    // The same run beside the shipped presets (a copy of the folder's file) gives the same frames.
+    with_detector(
+        &dir,
+        "box",
+        &std::fs::read_to_string(root().join("scenarios/detectors/pvrcnn-like.toml")).unwrap(),
+    );
+    std::fs::rename(dir.join("detectors/mine.toml"), dir.join("detectors/pvrcnn-like.toml"))
+        .unwrap();
+    let out = egolab(&dir, &["run", "s.toml", "--out", "file"]);
+    assert!(out.status.success(), "{}", text(&out).1);
+    let frames = |run: &str| std::fs::read(dir.join(run).join("frames.json")).unwrap();
+    assert_eq!(frames("built-in"), frames("file"));
+    // A different file of that name overrides it: no misses and no false positives change
+    // the detections.
+    std::fs::write(dir.join("detectors/pvrcnn-like.toml"), "description = \"mine\"\n").unwrap();
+    let out = egolab(&dir, &["run", "s.toml", "--out", "override"]);
+    assert!(out.status.success(), "{}", text(&out).1);
+    assert_ne!(frames("built-in"), frames("override"));
+    let (stdout, _) = text(&egolab(&dir, &["presets"]));
+    let names: Vec<&str> =
+        stdout.lines().skip(1).filter_map(|l| l.split_whitespace().next()).collect();
+    assert_eq!(
+        names,
+        ["gt-box", "mvf-5frame-like", "mvf-like", "pointpillars-like", "pvrcnn-like"]
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

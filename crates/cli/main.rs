@@ -51,6 +51,21 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
         }
         Command::Validate { files, jobs } => run::validate(&files, jobs.map(|n| n as usize)),
         Command::Import(args) => run::import(&args),
+        Command::Presets => {
+            let mut text = String::from(
+                "Built-in detector presets (a file detectors/NAME.toml beside a scenario overrides one):\n",
+            );
+            for (name, _) in egolab_scenario::presets::BUILT_IN {
+                let preset = egolab_scenario::Preset::built_in(name).expect("listed");
+                let params = preset.params(egolab_scenario::Draw::Lower)?;
+                text.push_str(&format!(
+                    "  {name:<18} {}\n",
+                    params.description.unwrap_or_default()
+                ));
+            }
+            output::write_stdout(&text)?;
+            Ok(exit::OK)
+        }
         Command::Schema { format } => {
             let schema = match format {
                 SchemaFormat::Frames => egolab_frames::frames_schema(),

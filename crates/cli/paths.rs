@@ -88,17 +88,13 @@ impl Import {
     }
 
     /// Where the presets the scenario names are read: `detectors/` beside the settings file,
-    /// else the shipped `scenarios/detectors/` (of the working folder, else of this checkout).
+    /// else the shipped `scenarios/detectors/` of the working folder; a name found in neither
+    /// is a built-in preset (`egolab presets`).
     pub fn presets(&self) -> PathBuf {
         if let Some(SettingsFile { path, .. }) = &self.settings {
             return path.parent().unwrap_or(Path::new("")).to_owned();
         }
-        let here = Path::new("scenarios");
-        if here.join("detectors").is_dir() {
-            here.to_owned()
-        } else {
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios")
-        }
+        PathBuf::from("scenarios")
     }
 
     /// Read the scenario at `path`: an egolab file as it is, a CommonRoad file (`*.xml`)

@@ -35,6 +35,7 @@ mod error;
 mod expect;
 pub mod limits;
 mod perception;
+pub mod presets;
 mod road;
 mod scenario;
 mod schema;
@@ -86,6 +87,17 @@ pub struct Preset {
 }
 
 impl Preset {
+    /// The built-in preset `name` ([`presets::BUILT_IN`]), if there is one.
+    pub fn built_in(name: &str) -> Option<Preset> {
+        presets::built_in(name)
+            .map(|text| Preset { source: Source::new(format!("built-in preset {name}"), text) })
+    }
+
+    /// Where it was read: the file's path, or `built-in preset NAME` ([`presets::BUILT_IN`]).
+    pub fn origin(&self) -> &str {
+        self.source.name()
+    }
+
     /// The preset's parameters for `draw`, its problems located in its own file.
     pub fn params(&self, draw: Draw) -> Result<DetectorParams, ScenarioError> {
         let params: DetectorParams = deserialize(&self.source, draw)?;
@@ -264,7 +276,8 @@ fn read_expectations(source: &Source) -> Result<Vec<Expectation>, ScenarioError>
 }
 
 /// The preset file a detector names: `NAME` is `detectors/NAME.toml` in `dir` (the scenario
-/// file's folder), a name ending in `.toml` a path relative to it.
+/// file's folder), a name ending in `.toml` a path relative to it. Without such a file, a
+/// plain name is looked up among the built-in presets ([`presets::BUILT_IN`]).
 pub fn preset_path(dir: &Path, preset: &str) -> std::path::PathBuf {
     if preset.ends_with(".toml") {
         dir.join(preset)
@@ -282,11 +295,22 @@ fn read_preset(
     field: &str,
 ) -> Result<Preset, ScenarioError> {
     let path = preset_path(dir, preset);
+    if !preset.ends_with(".toml")
+        && !path.exists()
+        && let Some(built_in) = Preset::built_in(preset)
+    {
+        return Ok(built_in);
+    }
     let text = source::read_text(&path).map_err(|err| match err {
-        TextError::Io { source, .. } => ScenarioError::Invalid(vec![
-            scenario
-                .problem_at(field, format!("cannot read the preset {}: {source}", path.display())),
-        ]),
+        TextError::Io { source, .. } => ScenarioError::Invalid(vec![scenario.problem_at(
+            field,
+            format!(
+                "cannot read the preset {}: {source} (built-in presets: {}; `egolab presets` \
+                 lists them)",
+                path.display(),
+                presets::BUILT_IN.map(|(name, _)| name).join(", ")
+            ),
+        )]),
         not_utf8 => not_utf8.into(),
     })?;
     Ok(Preset { source: Source::new(path.display().to_string(), text) })
