@@ -2,12 +2,12 @@
 
 use crate::error::{Location, Problem, ScenarioError};
 use std::path::Path;
+use toml::Spanned;
+use toml::de::{DeTable, DeValue};
 
 /// At most this many problems of one file are listed; the rest are counted (as the frames
 /// reader does).
 pub const MAX_PROBLEMS: usize = 200;
-use toml::Spanned;
-use toml::de::{DeTable, DeValue};
 
 /// A scenario file as read: its name and text. Parsing borrows from the text, so the spanned
 /// document is made on demand ([`Source::document`]); a scenario file is small.
