@@ -20,6 +20,24 @@ impl fmt::Display for Location {
     }
 }
 
+/// A problem at a field path, not yet located in a file: what the checks (and the simulator's
+/// planning) collect, and what [`Source::problems_at`](crate::Source::problems_at) locates.
+#[derive(Clone, Debug, PartialEq, Eq, Error)]
+#[error("{field}: {message}")]
+pub struct FieldProblem {
+    /// `objects[2].behaviour.follow.stops[0].s`.
+    pub field: String,
+    /// A lowercase phrase.
+    pub message: String,
+}
+
+impl FieldProblem {
+    /// The problem `message` at `field`.
+    pub fn new(field: impl Into<String>, message: impl Into<String>) -> FieldProblem {
+        FieldProblem { field: field.into(), message: message.into() }
+    }
+}
+
 /// One problem with a scenario file.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Problem {

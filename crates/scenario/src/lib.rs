@@ -48,10 +48,11 @@ pub use actor::{
 };
 pub use closed_loop::{FollowsEgo, Idm, Mode, Planner};
 pub use draw::Draw;
-pub use error::{Location, Problem, ScenarioError};
+pub use error::{FieldProblem, Location, Problem, ScenarioError};
 pub use expect::{
-    BETA_METRICS, BETAS, BUCKETS, Buckets, DELTA_METRICS, DELTAS, Expectation, METRICS, MetricSpec,
-    Subject, metric,
+    Ap, BETAS, BUCKETS, Bounds, Bucket, Buckets, Class, Coefficient, CollisionMetric,
+    CompositionMetric, DELTAS, Expectation, Fig3Metric, Measure, Metric, Names, Part, Reading, Row,
+    Statistic, Subject, Sweep, Table1Cases, Table1Metric,
 };
 pub use perception::{
     BoxNoise, Detector, DetectorParams, FalsePositives, Miss, Perception, PerceptionModel, Score,
@@ -63,6 +64,7 @@ pub use schema::scenario_schema;
 pub use source::{Source, TextError, read_text};
 pub use validate::whole_multiple;
 
+use expect::ExpectationFields;
 use std::path::Path;
 
 /// A scenario file, read and checked.
@@ -137,15 +139,22 @@ impl ScenarioFile {
             )?),
             PerceptionModel::GroundTruth => None,
         };
-        let expect = read_expectations(&source)?;
-        let probe =
-            ScenarioFile { source, presets: presets.to_owned(), expect, nominal: lower, preset };
+        let fields = read_expectations(&source)?;
+        let probe = ScenarioFile {
+            source,
+            presets: presets.to_owned(),
+            expect: Vec::new(),
+            nominal: lower,
+            preset,
+        };
         probe.resolve(Draw::Lower)?;
         probe.resolve(Draw::Upper)?;
         let nominal = probe.resolve(Draw::Episode { seed: probe.nominal.seed, episode: 0 })?;
-        located(&probe.source, validate::expectations(&nominal, &probe.expect))?;
-        probe.check_subjects()?;
-        Ok(ScenarioFile { nominal, ..probe })
+        let expect = validate::expectations(&nominal, &fields)
+            .map_err(|problems| ScenarioError::Invalid(probe.source.problems_at(problems)))?;
+        let file = ScenarioFile { nominal, expect, ..probe };
+        file.check_subjects()?;
+        Ok(file)
     }
 
     /// Every preset the expectations name must read and check (at both ends of its sweeps),
@@ -231,7 +240,7 @@ fn resolve_without_preset(source: &Source, draw: Draw) -> Result<Scenario, Scena
 }
 
 /// `Ok` when there are no problems, else every problem located in `source`.
-fn located(source: &Source, problems: Vec<(String, String)>) -> Result<(), ScenarioError> {
+fn located(source: &Source, problems: Vec<FieldProblem>) -> Result<(), ScenarioError> {
     if problems.is_empty() {
         Ok(())
     } else {
@@ -256,11 +265,11 @@ fn deserialize<T: serde::de::DeserializeOwned>(
 
 /// The file's `[[expect]]` tables, read with the plain TOML reader (they hold no sweeps); a
 /// problem is located at its span.
-fn read_expectations(source: &Source) -> Result<Vec<Expectation>, ScenarioError> {
+fn read_expectations(source: &Source) -> Result<Vec<ExpectationFields>, ScenarioError> {
     #[derive(serde::Deserialize)]
     struct Expectations {
         #[serde(default)]
-        expect: Vec<Expectation>,
+        expect: Vec<ExpectationFields>,
     }
     toml::from_str::<Expectations>(source.text()).map(|e| e.expect).map_err(|err| {
         let offset = err.span().map_or(0, |span| span.start);

@@ -9,6 +9,7 @@
 //! point, nor of 1e-300 m).
 
 use crate::actor::{Behaviour, Vehicle};
+use crate::error::FieldProblem;
 use crate::road::Segment;
 use crate::scenario::Scenario;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -51,9 +52,6 @@ fn lifted() -> bool {
     LIFTED.load(Ordering::Relaxed)
 }
 
-/// A problem at a field path: `(path, message)`, as the validator collects them.
-type FieldProblem = (String, String);
-
 /// Every limit `scenario` breaks.
 pub(crate) fn check(scenario: &Scenario) -> Vec<FieldProblem> {
     let mut problems = ranges(scenario);
@@ -66,8 +64,9 @@ pub(crate) fn check(scenario: &Scenario) -> Vec<FieldProblem> {
 const OVERRIDE: &str = "(a work limit: `egolab --unlimited` lifts it; docs/limits.md)";
 
 fn work(scenario: &Scenario, problems: &mut Vec<FieldProblem>) {
-    let mut over =
-        |field: &str, what: String| problems.push((field.to_owned(), format!("{what} {OVERRIDE}")));
+    let mut over = |field: &str, what: String| {
+        problems.push(FieldProblem::new(field, format!("{what} {OVERRIDE}")))
+    };
     let timing = scenario.timing;
     if scenario.episodes > MAX_EPISODES {
         over(
@@ -165,11 +164,11 @@ fn work(scenario: &Scenario, problems: &mut Vec<FieldProblem>) {
 fn ranges(scenario: &Scenario) -> Vec<FieldProblem> {
     let mut problems = Vec::new();
     if scenario.episodes == 0 {
-        problems.push(("episodes".to_owned(), "must be at least 1, found 0".to_owned()));
+        problems.push(FieldProblem::new("episodes", "must be at least 1, found 0"));
     }
     let mut coordinate = |field: String, value: f64| {
         if value.abs() > MAX_COORDINATE {
-            problems.push((
+            problems.push(FieldProblem::new(
                 field,
                 format!(
                     "{} is beyond {MAX_COORDINATE:.0e} m, the range the geometry computes with",
@@ -233,7 +232,7 @@ fn size(problems: &mut Vec<FieldProblem>, at: &str, vehicle: &Vehicle) {
             && value > 0.0
             && !(low..=high).contains(&value)
         {
-            problems.push((
+            problems.push(FieldProblem::new(
                 format!("{at}.{field}"),
                 format!("must be from {low} to {high} m, found {}", num(value)),
             ));

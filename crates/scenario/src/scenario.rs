@@ -51,7 +51,7 @@ pub struct Scenario {
     /// here and read apart by [`crate::ScenarioFile`] with the plain TOML reader: they are
     /// bounds, not parameters, so a sweep in them would be a mistake the plain reader rejects.
     #[serde(default)]
-    #[schemars(with = "Vec<crate::Expectation>")]
+    #[schemars(with = "Vec<crate::expect::ExpectationFields>")]
     pub expect: Vec<serde::de::IgnoredAny>,
     /// The detector preset's parameters, read from its file (`perception.model.detector`).
     #[serde(skip)]

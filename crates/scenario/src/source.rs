@@ -1,6 +1,6 @@
 //! A scenario file's text, and the way from a field path or a byte span to a line and column.
 
-use crate::error::{Location, Problem, ScenarioError};
+use crate::error::{FieldProblem, Location, Problem, ScenarioError};
 use std::path::Path;
 use toml::Spanned;
 use toml::de::{DeTable, DeValue};
@@ -57,25 +57,23 @@ impl Source {
     /// A problem at `field` (a path such as `objects[2].speed`), located at the deepest part of
     /// the path present in the file: a field left to its default is reported where its table is.
     pub fn problem_at(&self, field: &str, message: impl Into<String>) -> Problem {
-        self.problems_at(vec![(field.to_owned(), message.into())]).remove(0)
+        self.problems_at(vec![FieldProblem::new(field, message)]).remove(0)
     }
 
-    /// Problems at fields (`(field, message)`), located as [`Source::problem_at`] does, in one
+    /// Problems at fields, located as [`Source::problem_at`] does, in one
     /// parse of the file and one pass over its text, so that the cost is linear in the file
     /// and in the number of problems. The first [`MAX_PROBLEMS`] are kept; a last, unlocated
     /// problem counts the rest.
-    pub fn problems_at(&self, problems: Vec<(String, String)>) -> Vec<Problem> {
+    pub fn problems_at(&self, problems: Vec<FieldProblem>) -> Vec<Problem> {
         let total = problems.len();
         let doc = self.document().ok();
-        let kept: Vec<(String, String)> = problems.into_iter().take(MAX_PROBLEMS).collect();
-        let offsets: Vec<usize> = kept
-            .iter()
-            .map(|(field, _)| doc.as_ref().map_or(0, |d| span_of_path(d, field)))
-            .collect();
+        let kept: Vec<FieldProblem> = problems.into_iter().take(MAX_PROBLEMS).collect();
+        let offsets: Vec<usize> =
+            kept.iter().map(|p| doc.as_ref().map_or(0, |d| span_of_path(d, &p.field))).collect();
         let mut out: Vec<Problem> = kept
             .into_iter()
             .zip(self.locations(&offsets))
-            .map(|((field, message), location)| Problem {
+            .map(|(FieldProblem { field, message }, location)| Problem {
                 location: Some(location),
                 field,
                 message,

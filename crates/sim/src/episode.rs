@@ -2,13 +2,13 @@
 //! t = 0 with a fixed step, every pose and contact recorded.
 
 use crate::closed_loop::{self as cl, EgoPlanner, Intent, Perceive};
-use crate::error::Invalid;
 use crate::lidar::{LidarModel, Scan, Vertical};
 use crate::motion::{self, Follow, Motion};
 use crate::outline::Outline;
 use crate::road::RoadMap;
 use crate::world::{Contact, World};
 use egolab_geom::{Pose2, Vec2};
+use egolab_scenario::FieldProblem;
 use egolab_scenario::{Behaviour, Limits, Mode, Planner, Scenario, Vehicle, draw, whole_multiple};
 
 /// A road user: its body and its planned motion.
@@ -91,11 +91,11 @@ impl Episode {
     /// Plan episode `episode` of `scenario` (resolved for that episode), seeded with `seed`.
     /// The world runs to `timing.duration + timing.eval_horizon`, so that every perception
     /// frame has its future poses.
-    pub fn new(scenario: &Scenario, seed: u64, episode: u64) -> Result<Episode, Vec<Invalid>> {
+    pub fn new(scenario: &Scenario, seed: u64, episode: u64) -> Result<Episode, Vec<FieldProblem>> {
         let timing = scenario.timing;
         let end = timing.duration + timing.eval_horizon;
         let steps = whole_multiple(end, timing.dt).ok_or_else(|| {
-            vec![Invalid::new(
+            vec![FieldProblem::new(
                 "timing.duration",
                 format!(
                     "{end} s (duration plus eval_horizon) is not a whole number of {} s steps",
@@ -107,7 +107,10 @@ impl Episode {
         let road = RoadMap::new(&scenario.road);
         let outline = |vehicle: &Vehicle, field: &str| {
             Outline::new(vehicle, &mut draw::stream(seed, episode, field)).map_err(|err| {
-                Invalid::new(field, format!("the outline of these sizes cannot be drawn: {err}"))
+                FieldProblem::new(
+                    field,
+                    format!("the outline of these sizes cannot be drawn: {err}"),
+                )
             })
         };
         let mut problems = Vec::new();
@@ -140,7 +143,7 @@ impl Episode {
                 let reached = follow.centre_s(horizon);
                 if reached > follow.route_length() {
                     let t = first_time_past(&follow, follow.route_length(), horizon);
-                    problems.push(Invalid::new(
+                    problems.push(FieldProblem::new(
                         "ego.drive.route",
                         format!(
                             "the ego leaves the road: it reaches the end of its route ({:.1} m) at t = {t:.2} s, \

@@ -35,7 +35,6 @@
 
 pub mod closed_loop;
 mod episode;
-mod error;
 pub mod lidar;
 pub mod motion;
 pub mod outline;
@@ -43,4 +42,3 @@ pub mod road;
 pub mod world;
 
 pub use episode::{Actor, ClosedLoop, ClosedLoopRun, Episode, Record};
-pub use error::Invalid;

@@ -1,8 +1,8 @@
 //! Lane geometry: reference lines as pieces of lines and arcs, evaluated by arc length, and
 //! routes made of lanes end to end.
 
-use crate::error::Invalid;
 use egolab_geom::{Vec2, wrap_angle};
+use egolab_scenario::FieldProblem;
 use egolab_scenario::{Lane, Road, Segment};
 use std::collections::BTreeMap;
 
@@ -211,18 +211,18 @@ impl RoadMap {
 
     /// The route through `lanes` (ids of this map, linked), as one path. `field` names the
     /// route in errors.
-    pub fn route(&self, lanes: &[String], field: &str) -> Result<Route, Invalid> {
+    pub fn route(&self, lanes: &[String], field: &str) -> Result<Route, FieldProblem> {
         let mut pieces = Vec::new();
         let mut widths = Vec::new();
         let mut previous: Option<(&str, PathPoint)> = None;
         for (idx, id) in lanes.iter().enumerate() {
             let (path, width) = self.lanes.get(id).ok_or_else(|| {
-                Invalid::new(format!("{field}[{idx}]"), format!("no lane {id:?}"))
+                FieldProblem::new(format!("{field}[{idx}]"), format!("no lane {id:?}"))
             })?;
             if let Some((from, end)) = previous {
                 let gap = (path.start().position - end.position).length();
                 if gap > JOIN_TOLERANCE_M {
-                    return Err(Invalid::new(
+                    return Err(FieldProblem::new(
                         format!("{field}[{idx}]"),
                         format!(
                             "lane {id:?} starts {gap:.2} m from where {from:?} ends; linked lanes must meet"

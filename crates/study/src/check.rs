@@ -29,7 +29,8 @@ use crate::correlation::{
 use crate::run::RunError;
 use egolab_metrics::Report;
 use egolab_scenario::{
-    BETAS, BUCKETS, DELTAS, Expectation, PerceptionModel, ScenarioFile, Subject,
+    Coefficient, CollisionMetric, CompositionMetric, Expectation, Fig3Metric, Measure, Part,
+    PerceptionModel, Reading, ScenarioFile, Statistic, Subject, Table1Cases,
 };
 
 /// What became of one expectation.
@@ -165,20 +166,17 @@ pub fn check_file(
         .iter()
         .enumerate()
         .map(|(idx, e)| {
-            let (mut value, mut cases) = of(&subject(e)).value(e);
+            let (mut value, mut cases) = of(&subject(e)).value(&e.reading);
             if let Some(than) = &e.than {
-                let (other, other_cases) = of(&configuration(than)).value(e);
+                let (other, other_cases) = of(&configuration(than)).value(&e.reading);
                 value = value.zip(other).map(|(a, b)| a - b);
                 cases = cases.min(other_cases);
             }
-            let (lo, hi) = (e.min.map(|m| m - e.tolerance), e.max.map(|m| m + e.tolerance));
             let status = match value {
                 _ if cases < e.min_cases => Status::InsufficientEvidence,
                 None => Status::InsufficientEvidence,
-                Some(v) if lo.is_some_and(|lo| v < lo) || hi.is_some_and(|hi| v > hi) => {
-                    Status::Fail
-                }
-                Some(_) => Status::Pass,
+                Some(v) if e.bounds.contains(v) => Status::Pass,
+                Some(_) => Status::Fail,
             };
             let problem = file.source().problem_at(&format!("expect[{idx}]"), "");
             let location = problem.location.map_or_else(
@@ -189,14 +187,7 @@ pub fn check_file(
                 name: e.name.clone().unwrap_or_else(|| describe(e, &subject(e))),
                 location,
                 value,
-                bound: match (lo, hi) {
-                    (Some(lo), Some(hi)) => format!("in [{lo}, {hi}]"),
-                    (Some(lo), None) => format!(">= {lo}"),
-                    (None, Some(hi)) => format!("<= {hi}"),
-                    (None, None) => {
-                        unreachable!("the reader refuses an expectation without bounds")
-                    }
-                },
+                bound: e.bounds.to_string(),
                 cases,
                 min_cases: e.min_cases,
                 status,
@@ -218,32 +209,11 @@ pub fn check_file(
 
 /// `sde_apd@2s of pvrcnn-like box`, `sde_ap in [0, 5) m of a box minus b box`.
 fn describe(e: &Expectation, subject: &Configuration) -> String {
-    let mut s = e.metric.clone();
-    if e.at != 0.0 {
-        s.push_str(&format!("@{}s", e.at));
-    }
-    if let Some([lo, hi]) = e.bucket {
-        s.push_str(&format!(" in [{lo}, {hi}) m"));
-    }
-    if let Some(delta) = e.delta {
-        s.push_str(&format!(" at delta {delta} m"));
-    }
-    if let Some(beta) = e.beta {
-        s.push_str(&format!(" at beta {beta}"));
-    }
-    if let Some(class) = &e.class {
-        s.push_str(&format!(" of {class}s"));
-    }
-    s.push_str(&format!(" of {}", subject.name()));
+    let mut s = format!("{} of {}", e.reading, subject.name());
     if let Some(than) = &e.than {
         s.push_str(&format!(" minus {}", configuration(than).name()));
     }
     s
-}
-
-/// The report of the sweep row `row` of `values` (the reader checked it is one).
-fn sweep_row<'r>(reports: &'r [Report], values: &[f64], row: f64) -> Option<&'r Report> {
-    reports.get(values.iter().position(|v| *v == row).expect("the reader checked it"))
 }
 
 /// One configuration's numbers: its aggregate report, Table 2's (sum, pairs) by bucket, the
@@ -275,187 +245,189 @@ impl Scored<'_> {
         ]
     }
 
-    /// The value of `e`'s metric, and the cases behind it.
-    fn value(&self, e: &Expectation) -> (Option<f64>, u64) {
+    /// The value `reading` names, and the cases behind it.
+    fn value(&self, reading: &Reading) -> (Option<f64>, u64) {
         let r = &self.report;
-        let same_time = |t: f64| (t - e.at).abs() <= 1e-9 * e.at.max(1.0);
-        let collision = r.collision_by_t.iter().find(|c| same_time(c.t_s)).map(|c| c.summary);
-        let collision_cases = collision.map_or(0, |c| c.tp + c.fp + c.fn_);
-        let collision_value = |f: fn(&egolab_metrics::CollisionSummary) -> Option<f64>| {
-            collision.as_ref().and_then(f)
-        };
-        let (tp, fpfn) = r.collision_by_t.iter().fold((0, 0), |(tp, other), c| {
-            (tp + c.summary.tp, other + c.summary.fp + c.summary.fn_)
-        });
-        let s = &r.sde_summary;
-        let pairs = s.n as u64;
-        if let Some(class) = &e.class {
-            let of = r.by_class.as_ref().and_then(|classes| classes.get(class));
-            let value = of.and_then(|c| match e.metric.as_str() {
-                "sde_ap" => c.sde_ap,
-                "sde_apd" => c.sde_apd,
-                "iou_ap" => c.iou_ap,
-                "iou_apd" => c.iou_apd,
-                other => unreachable!("the reader refuses a class for {other}"),
-            });
-            return (value, of.map_or(0, |c| c.n_ground_truth));
-        }
-        if let Some(fig3) = e.metric.strip_prefix("fig3_") {
-            return self.fig3(fig3);
-        }
-        let sweeps = self.sweeps.as_ref();
-        let swept = match (e.delta, e.beta) {
-            (Some(d), _) => Some(sweeps.and_then(|(delta, _)| sweep_row(delta, &DELTAS, d))),
-            (None, Some(b)) => Some(sweeps.and_then(|(_, beta)| sweep_row(beta, &BETAS, b))),
-            (None, None) => None,
-        };
-        if let Some(swept) = swept {
-            let value = swept.and_then(|r| match e.metric.as_str() {
-                "sde_apd" => r.sde_apd,
-                "iou_apd" => r.iou_apd,
-                other => unreachable!("the reader refuses a sweep of {other}"),
-            });
-            return (value, swept.map_or(0, |r| r.n_ground_truth));
-        }
-        if let Some(bucket) = e.bucket {
-            let b = BUCKETS.iter().position(|x| *x == bucket).expect("the reader checked it");
-            let (sum, count) = self.buckets[b];
-            let ap = r.buckets.iter().find(|x| [x.min_m, x.max_m] == bucket);
-            let value = match e.metric.as_str() {
-                "sde_ap" => ap.and_then(|x| x.sde_ap),
-                "iou_ap" => ap.and_then(|x| x.iou_ap),
-                "msde_bucket" => (count > 0).then(|| sum / count as f64),
-                other => unreachable!("the reader refuses a bucket for {other}"),
-            };
-            return (value, count);
-        }
-        let ap = r.ap_by_t.iter().find(|a| same_time(a.t_s));
         let count = |n: u64| Some(n as f64);
-        match e.metric.as_str() {
-            "sde_ap" => (ap.and_then(|a| a.sde_ap), r.n_ground_truth),
-            "sde_apd" => (ap.and_then(|a| a.sde_apd), r.n_ground_truth),
-            "iou_ap" => (r.iou_ap, r.n_ground_truth),
-            "iou_apd" => (r.iou_apd, r.n_ground_truth),
-            "cda" => (collision_value(|c| c.cda), collision_cases),
-            "miou" => (collision_value(|c| c.miou), collision_cases),
-            "msde" => (collision_value(|c| c.msde), collision_cases),
-            "collision_tp" => (collision.and_then(|c| count(c.tp)), collision_cases),
-            "collision_fp" => (collision.and_then(|c| count(c.fp)), collision_cases),
-            "collision_fn" => (collision.and_then(|c| count(c.fn_)), collision_cases),
-            "tp_iou_mean" => (r.table1.tp.iou_mean, tp),
-            "tp_iou_median" => (r.table1.tp.iou_median, tp),
-            "tp_sde_mean" => (r.table1.tp.sde_mean, tp),
-            "tp_sde_median" => (r.table1.tp.sde_median, tp),
-            "fpfn_iou_mean" => (r.table1.fpfn.iou_mean, fpfn),
-            "fpfn_iou_median" => (r.table1.fpfn.iou_median, fpfn),
-            "fpfn_sde_mean" => (r.table1.fpfn.sde_mean, fpfn),
-            "fpfn_sde_median" => (r.table1.fpfn.sde_median, fpfn),
-            "sde_mean" => (s.sde_mean, pairs),
-            "sde_median" => (s.sde_median, pairs),
-            "lat_mean" => (s.lat_mean, pairs),
-            "lat_median" => (s.lat_median, pairs),
-            "lon_mean" => (s.lon_mean, pairs),
-            "lon_median" => (s.lon_median, pairs),
-            "lat_max_share" => ((pairs > 0).then(|| s.lat_max as f64 / pairs as f64), pairs),
-            other => unreachable!("the reader refuses the metric {other:?}"),
+        match *reading {
+            Reading::Ap { ap, at } => {
+                let at_t = r.ap_by_t.iter().find(|a| same_time(a.t_s, at));
+                let value = match (ap.measure, ap.weighted) {
+                    (Measure::Sde, false) => at_t.and_then(|a| a.sde_ap),
+                    (Measure::Sde, true) => at_t.and_then(|a| a.sde_apd),
+                    (Measure::Iou, false) => r.iou_ap,
+                    (Measure::Iou, true) => r.iou_apd,
+                };
+                (value, r.n_ground_truth)
+            }
+            Reading::ClassAp { ap, class } => {
+                let of = r.by_class.as_ref().and_then(|classes| classes.get(class.name()));
+                let value = of.and_then(|c| match (ap.measure, ap.weighted) {
+                    (Measure::Sde, false) => c.sde_ap,
+                    (Measure::Sde, true) => c.sde_apd,
+                    (Measure::Iou, false) => c.iou_ap,
+                    (Measure::Iou, true) => c.iou_apd,
+                });
+                (value, of.map_or(0, |c| c.n_ground_truth))
+            }
+            Reading::BucketAp { measure, bucket } => {
+                let ap = r.buckets.iter().find(|x| [x.min_m, x.max_m] == *bucket.value());
+                let value = ap.and_then(|x| match measure {
+                    Measure::Sde => x.sde_ap,
+                    Measure::Iou => x.iou_ap,
+                });
+                (value, self.buckets[bucket.index()].1)
+            }
+            Reading::MsdeBucket(bucket) => {
+                let (sum, count) = self.buckets[bucket.index()];
+                ((count > 0).then(|| sum / count as f64), count)
+            }
+            Reading::Delta(delta) => {
+                let swept = self.sweeps.as_ref().and_then(|(d, _)| d.get(delta.index()));
+                (swept.and_then(|r| r.sde_apd), swept.map_or(0, |r| r.n_ground_truth))
+            }
+            Reading::Beta { measure, beta } => {
+                let swept = self.sweeps.as_ref().and_then(|(_, b)| b.get(beta.index()));
+                let value = swept.and_then(|r| match measure {
+                    Measure::Sde => r.sde_apd,
+                    Measure::Iou => r.iou_apd,
+                });
+                (value, swept.map_or(0, |r| r.n_ground_truth))
+            }
+            Reading::Collision { metric, at } => {
+                let c = r.collision_by_t.iter().find(|c| same_time(c.t_s, at)).map(|c| c.summary);
+                let value = c.and_then(|c| match metric {
+                    CollisionMetric::Cda => c.cda,
+                    CollisionMetric::Miou => c.miou,
+                    CollisionMetric::Msde => c.msde,
+                    CollisionMetric::Tp => count(c.tp),
+                    CollisionMetric::Fp => count(c.fp),
+                    CollisionMetric::Fn => count(c.fn_),
+                });
+                (value, c.map_or(0, |c| c.tp + c.fp + c.fn_))
+            }
+            Reading::Table1(t) => {
+                let (tp, fpfn) = r.collision_by_t.iter().fold((0, 0), |(tp, other), c| {
+                    (tp + c.summary.tp, other + c.summary.fp + c.summary.fn_)
+                });
+                let (cases, n) = match t.cases {
+                    Table1Cases::Tp => (&r.table1.tp, tp),
+                    Table1Cases::FpFn => (&r.table1.fpfn, fpfn),
+                };
+                let value = match (t.measure, t.statistic) {
+                    (Measure::Iou, Statistic::Mean) => cases.iou_mean,
+                    (Measure::Iou, Statistic::Median) => cases.iou_median,
+                    (Measure::Sde, Statistic::Mean) => cases.sde_mean,
+                    (Measure::Sde, Statistic::Median) => cases.sde_median,
+                };
+                (value, n)
+            }
+            Reading::Composition(c) => {
+                let s = &r.sde_summary;
+                let pairs = s.n as u64;
+                let value = match c {
+                    CompositionMetric::Sde(Statistic::Mean) => s.sde_mean,
+                    CompositionMetric::Sde(Statistic::Median) => s.sde_median,
+                    CompositionMetric::Lat(Statistic::Mean) => s.lat_mean,
+                    CompositionMetric::Lat(Statistic::Median) => s.lat_median,
+                    CompositionMetric::Lon(Statistic::Mean) => s.lon_mean,
+                    CompositionMetric::Lon(Statistic::Median) => s.lon_median,
+                    CompositionMetric::LatMaxShare => {
+                        (pairs > 0).then(|| s.lat_max as f64 / pairs as f64)
+                    }
+                };
+                (value, pairs)
+            }
+            Reading::Fig3(f) => self.fig3(f),
         }
     }
 
-    /// A Fig. 3 correlation, `fig3_` stripped (`msde_pearson_low`), and the times it is over.
-    fn fig3(&self, name: &str) -> (Option<f64>, u64) {
-        let (against, rest) = if let Some(rest) = name.strip_prefix("msde_") {
-            (Against::Sde, rest)
-        } else if let Some(rest) = name.strip_prefix("miou_") {
-            (Against::Iou, rest)
-        } else {
-            unreachable!("the reader refuses fig3_{name}")
-        };
-        let (method, part) = rest.split_once('_').unwrap_or((rest, "estimate"));
-        let slot = match against {
-            Against::Sde => 0,
-            Against::Iou => 1,
+    /// A Fig. 3 correlation, and the times it is over.
+    fn fig3(&self, f: Fig3Metric) -> (Option<f64>, u64) {
+        let (against, slot) = match f.against {
+            Measure::Sde => (Against::Sde, 0),
+            Measure::Iou => (Against::Iou, 1),
         };
         let (intervals, points) = self.fig3[slot].get_or_init(|| {
             let intervals = bootstrap(self.curves, against, self.seed, against.key());
             (intervals, points(self.curves, against) as u64)
         });
         let [pearson, spearman] = *intervals;
-        let interval = match method {
-            "pearson" => pearson,
-            "spearman" => spearman,
-            other => unreachable!("the reader refuses fig3 correlation {other}"),
+        let interval = match f.coefficient {
+            Coefficient::Pearson => pearson,
+            Coefficient::Spearman => spearman,
         };
-        let value = match part {
-            "estimate" => interval.estimate,
-            "low" => interval.low,
-            "high" => interval.high,
-            other => unreachable!("the reader refuses fig3 part {other}"),
+        let value = match f.part {
+            Part::Estimate => interval.estimate,
+            Part::Low => interval.low,
+            Part::High => interval.high,
         };
         (value, *points)
     }
 }
 
+/// Whether evaluation time `t` is `at`, within 1e-9 relative, as the reader checked `at`.
+fn same_time(t: f64, at: f64) -> bool {
+    (t - at).abs() <= 1e-9 * at.max(1.0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use egolab_scenario::METRICS;
+    use egolab_scenario::{BETAS, BUCKETS, Class, DELTAS, Metric, Row};
 
-    fn expectation(metric: &str, bucket: Option<[f64; 2]>) -> Expectation {
-        Expectation {
-            name: None,
-            metric: metric.to_owned(),
-            at: 0.0,
-            bucket,
-            delta: None,
-            beta: None,
-            class: None,
-            detector: None,
-            than: None,
-            min: Some(0.0),
-            max: None,
-            tolerance: 0.0,
-            min_cases: 1,
+    /// Every metric, over each kind of slice it has values at (all distances, a bucket, a
+    /// class, each sweep row).
+    fn readings() -> Vec<Reading> {
+        let bucket = |i: usize| Row::find(&BUCKETS, &BUCKETS[i]).expect("a bucket");
+        let row = |values: &'static [f64], i: usize| Row::find(values, &values[i]).expect("a row");
+        let mut out = Vec::new();
+        for metric in Metric::ALL {
+            match metric {
+                Metric::Ap(ap) => {
+                    out.push(Reading::Ap { ap, at: 0.0 });
+                    out.push(Reading::ClassAp { ap, class: Class::Cyclist });
+                    if !ap.weighted {
+                        out.push(Reading::BucketAp { measure: ap.measure, bucket: bucket(3) });
+                    } else {
+                        out.extend(
+                            (0..BETAS.len()).map(|i| Reading::Beta {
+                                measure: ap.measure,
+                                beta: row(&BETAS, i),
+                            }),
+                        );
+                        if ap.measure == Measure::Sde {
+                            out.extend((0..DELTAS.len()).map(|i| Reading::Delta(row(&DELTAS, i))));
+                        }
+                    }
+                }
+                Metric::Collision(metric) => out.push(Reading::Collision { metric, at: 0.0 }),
+                Metric::Table1(t) => out.push(Reading::Table1(t)),
+                Metric::Composition(c) => out.push(Reading::Composition(c)),
+                Metric::MsdeBucket => out.push(Reading::MsdeBucket(bucket(0))),
+                Metric::Fig3(f) => out.push(Reading::Fig3(f)),
+            }
         }
+        out
     }
 
-    /// Every metric the reader accepts has a value here (with and without a bucket, as it
-    /// allows): none reaches the `unreachable!` arms. With nothing evaluated, each is
-    /// undefined over zero cases, so it could never pass.
+    /// With nothing evaluated, every value is undefined over zero cases, so an expectation on
+    /// it could never pass. (The slices of each metric: 4 AP x 2 + 2 buckets + 4 x 2 betas + 3
+    /// deltas, 6 collision values, 8 Table 1 cells, 7 composition values, 1 Table 2, 12 Fig. 3.)
     #[test]
-    fn every_metric_the_reader_accepts_is_evaluated_and_undefined_on_nothing() {
-        let report = empty();
+    fn every_value_is_undefined_over_no_cases_on_nothing() {
         let scored = Scored {
-            report,
+            report: empty(),
             buckets: &[(0.0, 0); 4],
-            sweeps: None,
+            sweeps: Some((vec![empty(); DELTAS.len()], vec![empty(); BETAS.len()])),
             curves: &[],
             seed: 0,
             fig3: Default::default(),
         };
-        for spec in &METRICS {
-            let buckets: &[Option<[f64; 2]>] = match spec.buckets {
-                egolab_scenario::Buckets::Required => &[Some(BUCKETS[0])],
-                egolab_scenario::Buckets::Optional => &[None, Some(BUCKETS[3])],
-                egolab_scenario::Buckets::Unsupported => &[None],
-            };
-            for &bucket in buckets {
-                let (value, cases) = scored.value(&expectation(spec.name, bucket));
-                assert_eq!(cases, 0, "{}", spec.name);
-                assert_eq!(value, None, "{} {bucket:?}", spec.name);
-            }
-        }
-        let swept = Scored { sweeps: Some((vec![empty(); 3], vec![empty(); 4])), ..scored };
-        let sweep_rows = egolab_scenario::DELTA_METRICS
-            .iter()
-            .flat_map(|m| DELTAS.map(|d| (m, Some(d), None)))
-            .chain(
-                egolab_scenario::BETA_METRICS
-                    .iter()
-                    .flat_map(|m| BETAS.map(|b| (m, None, Some(b)))),
-            );
-        for (metric, delta, beta) in sweep_rows {
-            let e = Expectation { delta, beta, ..expectation(metric, None) };
-            assert_eq!(swept.value(&e), (None, 0), "{metric} {delta:?} {beta:?}");
+        let readings = readings();
+        assert_eq!(readings.len(), 8 + 2 + 8 + 3 + 6 + 8 + 7 + 1 + 12);
+        for reading in readings {
+            assert_eq!(scored.value(&reading), (None, 0), "{reading}");
         }
     }
 

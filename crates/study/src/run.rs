@@ -6,7 +6,7 @@ use egolab_metrics::{Config, Evaluation, Frame, PairResult, Report};
 use egolab_perception::Counts;
 use egolab_record::{RecordError, Recording};
 use egolab_scenario::{
-    Detector, Draw, PerceptionModel, Preset, Scenario, ScenarioError, ScenarioFile,
+    Detector, Draw, FieldProblem, PerceptionModel, Preset, Scenario, ScenarioError, ScenarioFile,
 };
 use egolab_sim::Episode;
 use egolab_sim::closed_loop::Outcomes;
@@ -127,7 +127,10 @@ pub(crate) fn episode_of(
             file.source().problems_at(
                 problems
                     .into_iter()
-                    .map(|p| (p.field, format!("episode {episode_idx}: {}", p.message)))
+                    .map(|p| FieldProblem {
+                        message: format!("episode {episode_idx}: {}", p.message),
+                        ..p
+                    })
                     .collect(),
             ),
         )

@@ -2,7 +2,7 @@
 //! minimum duration, so a change scripted to take 3 s takes exactly 3 s when the limits allow
 //! it (and is refused when they do not).
 
-use crate::error::Invalid;
+use egolab_scenario::FieldProblem;
 use egolab_scenario::Limits;
 use rsruckig::prelude::*;
 
@@ -32,12 +32,12 @@ impl LateralPlan {
         initial: f64,
         changes: &[OffsetChange],
         limits: &Limits,
-    ) -> Result<LateralPlan, Invalid> {
+    ) -> Result<LateralPlan, FieldProblem> {
         let mut plan = LateralPlan { initial, changes: Vec::new() };
         let mut free_from = 0.0;
         for change in changes {
             if change.at < free_from {
-                return Err(Invalid::new(
+                return Err(FieldProblem::new(
                     format!("{}.at", change.field),
                     format!(
                         "starts at {} s, before the previous lane change ends ({free_from} s)",
@@ -56,14 +56,14 @@ impl LateralPlan {
             Ruckig::<1, ThrowErrorHandler>::new(None, 0.01)
                 .calculate(&input, &mut trajectory)
                 .map_err(|err| {
-                    Invalid::new(
+                    FieldProblem::new(
                         &change.field,
                         format!("no jerk-limited lane change meets the limits ({err})"),
                     )
                 })?;
             let needed = trajectory.get_duration();
             if needed > change.duration + 1e-9 {
-                return Err(Invalid::new(
+                return Err(FieldProblem::new(
                     format!("{}.duration", change.field),
                     format!(
                         "a {:.2} m lane change needs {needed:.2} s within the lateral limits, not {} s",
@@ -81,7 +81,7 @@ impl LateralPlan {
     /// Closed loop: from `at` on (no earlier than the last change's start), move to offset
     /// `to` from the state there, within the lateral `limits` (widened to a state that already
     /// exceeds them), and stay.
-    pub fn command(&mut self, at: f64, to: f64, limits: &Limits) -> Result<(), Invalid> {
+    pub fn command(&mut self, at: f64, to: f64, limits: &Limits) -> Result<(), FieldProblem> {
         let (p, v, a) = self.state(at);
         let mut input = InputParameter::new(None);
         input.current_position[0] = p;
@@ -94,7 +94,9 @@ impl LateralPlan {
         let mut trajectory = Trajectory::new(None);
         Ruckig::<1, ThrowErrorHandler>::new(None, 0.01)
             .calculate(&input, &mut trajectory)
-            .map_err(|err| Invalid::new("ego.planner", format!("no jerk-limited nudge ({err})")))?;
+            .map_err(|err| {
+                FieldProblem::new("ego.planner", format!("no jerk-limited nudge ({err})"))
+            })?;
         let start = self.changes.last().map_or(at, |(start, _)| start.max(at));
         self.changes.push((start, trajectory));
         Ok(())

@@ -8,7 +8,7 @@
 //! braking and driving off of a stop-and-go cycle. Planned once, evaluated at any time: no
 //! state is integrated while the world steps.
 
-use crate::error::Invalid;
+use egolab_scenario::FieldProblem;
 use egolab_scenario::{Drive, Limits};
 use rsruckig::prelude::*;
 
@@ -50,7 +50,7 @@ impl SpeedPlan {
         front: f64,
         horizon: f64,
         field: &str,
-    ) -> Result<SpeedPlan, Invalid> {
+    ) -> Result<SpeedPlan, FieldProblem> {
         let limits = drive.limits;
         let top = drive.top_speed();
         let mut cruise = drive.speed.min(top);
@@ -129,7 +129,7 @@ impl SpeedPlan {
         speed: f64,
         top: f64,
         limits: &Limits,
-    ) -> Result<(), Invalid> {
+    ) -> Result<(), FieldProblem> {
         let state = self.at(at);
         let mut limits = *limits;
         limits.deceleration = limits.deceleration.max(-state.a);
@@ -174,11 +174,11 @@ fn input(state: State, limits: &Limits, top: f64) -> InputParameter<1> {
     input
 }
 
-fn calculate(input: &InputParameter<1>, field: &str) -> Result<Trajectory<1>, Invalid> {
+fn calculate(input: &InputParameter<1>, field: &str) -> Result<Trajectory<1>, FieldProblem> {
     let mut ruckig = Ruckig::<1, ThrowErrorHandler>::new(None, 0.01);
     let mut trajectory = Trajectory::new(None);
     ruckig.calculate(input, &mut trajectory).map_err(|err| {
-        Invalid::new(field, format!("no jerk-limited motion meets these limits ({err})"))
+        FieldProblem::new(field, format!("no jerk-limited motion meets these limits ({err})"))
     })?;
     Ok(trajectory)
 }
@@ -190,7 +190,7 @@ fn velocity(
     top: f64,
     limits: &Limits,
     field: &str,
-) -> Result<Trajectory<1>, Invalid> {
+) -> Result<Trajectory<1>, FieldProblem> {
     let mut input = input(state, limits, top);
     input.control_interface = ControlInterface::Velocity;
     input.target_velocity[0] = speed;
@@ -205,7 +205,7 @@ fn stop(
     limits: &Limits,
     field: &str,
     at: f64,
-) -> Result<Trajectory<1>, Invalid> {
+) -> Result<Trajectory<1>, FieldProblem> {
     // The shortest stop from here: braking at once. A line nearer than that cannot be held.
     let braking = velocity(state, 0.0, top, limits, field)?;
     let mut end = DataArrayOrVec::Stack([0.0]);
@@ -218,7 +218,7 @@ fn stop(
         &mut None,
     );
     if end[0] > line + 1e-9 {
-        return Err(Invalid::new(
+        return Err(FieldProblem::new(
             field,
             format!(
                 "cannot stop by this line: at t = {at} s the vehicle needs {:.2} m to stop and the line is {:.2} m ahead",

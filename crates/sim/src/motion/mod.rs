@@ -10,10 +10,10 @@
 pub mod lateral;
 pub mod longitudinal;
 
-use crate::error::Invalid;
 use crate::outline::Outline;
 use crate::road::{RoadMap, Route};
 use egolab_geom::{Pose2, Vec2};
+use egolab_scenario::FieldProblem;
 use egolab_scenario::{Drive, Parked, Trajectory, VehicleKind};
 use lateral::{LateralPlan, OffsetChange};
 use longitudinal::SpeedPlan;
@@ -60,11 +60,11 @@ impl Follow {
         outline: &Outline,
         horizon: f64,
         field: &str,
-    ) -> Result<Follow, Invalid> {
+    ) -> Result<Follow, FieldProblem> {
         let route = road.route(&drive.route, &format!("{field}.route"))?;
         let axle_to_centre = -outline.rear_axle_x;
         if drive.s > route.path().length() {
-            return Err(Invalid::new(
+            return Err(FieldProblem::new(
                 format!("{field}.s"),
                 format!(
                     "{} m is past the end of the route ({:.2} m)",
@@ -90,7 +90,7 @@ impl Follow {
             let width = road.width(&change.to).expect("checked");
             let proj = target.project(end);
             if proj.distance > width / 2.0 || (to - offset).abs() < 1e-9 {
-                return Err(Invalid::new(
+                return Err(FieldProblem::new(
                     format!("{at}.to"),
                     format!(
                         "leaves the road: lane {:?} is not beside the route where this change ends",
@@ -142,7 +142,7 @@ impl Follow {
         at: f64,
         to: f64,
         limits: &egolab_scenario::Limits,
-    ) -> Result<(), Invalid> {
+    ) -> Result<(), FieldProblem> {
         self.lateral.command(at, to, limits)
     }
 
@@ -154,7 +154,7 @@ impl Follow {
         speed: f64,
         top: f64,
         limits: &egolab_scenario::Limits,
-    ) -> Result<(), Invalid> {
+    ) -> Result<(), FieldProblem> {
         self.speed.command(at, speed, top, limits)
     }
 
@@ -179,10 +179,10 @@ impl Follow {
 }
 
 /// `field.offset` must keep the reference point on a lane `width` wide.
-fn within_lane(offset: f64, width: f64, field: &str) -> Result<(), Invalid> {
+fn within_lane(offset: f64, width: f64, field: &str) -> Result<(), FieldProblem> {
     let half_width = width / 2.0;
     if offset.abs() > half_width {
-        return Err(Invalid::new(
+        return Err(FieldProblem::new(
             format!("{field}.offset"),
             format!(
                 "leaves the road: {offset} m from the lane's centre, which is {half_width} m from its edge"
@@ -193,10 +193,10 @@ fn within_lane(offset: f64, width: f64, field: &str) -> Result<(), Invalid> {
 }
 
 /// A parked user's pose, checked to be on its lane.
-pub fn parked(road: &RoadMap, parked: &Parked, field: &str) -> Result<Pose2, Invalid> {
+pub fn parked(road: &RoadMap, parked: &Parked, field: &str) -> Result<Pose2, FieldProblem> {
     let lane = road.lane(&parked.lane).expect("lane ids are checked by the reader");
     if parked.s > lane.length() {
-        return Err(Invalid::new(
+        return Err(FieldProblem::new(
             format!("{field}.s"),
             format!(
                 "{} m is past the end of lane {:?} ({:.2} m)",
@@ -218,11 +218,11 @@ pub fn samples(
     trajectory: &Trajectory,
     kind: VehicleKind,
     field: &str,
-) -> Result<Vec<(f64, Pose2)>, Invalid> {
+) -> Result<Vec<(f64, Pose2)>, FieldProblem> {
     let mut out = Vec::with_capacity(trajectory.samples.len());
     for (idx, &[t, x, y, heading]) in trajectory.samples.iter().enumerate() {
         if kind != VehicleKind::Pedestrian && !road.contains(Vec2::new(x, y)) {
-            return Err(Invalid::new(
+            return Err(FieldProblem::new(
                 format!("{field}.samples[{idx}]"),
                 format!(
                     "leaves the road: ({x}, {y}) is farther than half a lane's width from every lane"

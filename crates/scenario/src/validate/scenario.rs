@@ -1,18 +1,12 @@
-//! The checks serde cannot make: signs and sizes, ids and links, consistent times.
-//!
-//! Geometry that needs the road built (a route's lanes meeting end to start, a path leaving the
-//! road, a stop that cannot be made) is checked by the simulator, which reports it with a
-//! field path the same way.
+//! The scenario's own checks: timing, road, lidar, ground truth, the ego and the objects.
 
+use super::{Check, whole_multiple};
 use crate::actor::{Behaviour, Drive, Vehicle};
-use crate::expect::{BETA_METRICS, BETAS, Buckets, DELTA_METRICS, DELTAS, Expectation};
-use crate::perception::{DetectorParams, PerceptionModel, ShapeKind};
+use crate::error::FieldProblem;
+use crate::perception::PerceptionModel;
 use crate::road::Segment;
 use crate::scenario::{Scenario, Timing};
 use std::collections::{BTreeMap, BTreeSet};
-
-/// A problem at a field path.
-pub(crate) type FieldProblem = (String, String);
 
 /// Every problem found in `scenario`, in file order where it matters.
 pub(crate) fn validate(scenario: &Scenario) -> Vec<FieldProblem> {
@@ -114,172 +108,13 @@ fn planner(check: &mut Check, at: &str, planner: &crate::Planner) {
     check.positive(&format!("{at}.hard_braking"), planner.hard_braking);
 }
 
-/// The expectations' own checks: a known metric, finite bounds that can hold, a time and a
-/// bucket the metric has, a detector to score.
-pub(crate) fn expectations(scenario: &Scenario, expect: &[Expectation]) -> Vec<FieldProblem> {
-    let mut check = Check::default();
-    for (idx, e) in expect.iter().enumerate() {
-        let at = format!("expect[{idx}]");
-        let Some(spec) = crate::metric(&e.metric) else {
-            check.fail(
-                format!("{at}.metric"),
-                format!("unknown metric {:?}: use one of {}", e.metric, crate::expect::MetricNames),
-            );
-            continue;
-        };
-        for (field, value) in [("min", e.min), ("max", e.max), ("tolerance", Some(e.tolerance))] {
-            if value.is_some_and(|v| !v.is_finite()) {
-                check.fail(format!("{at}.{field}"), "must be a finite number");
-            }
-        }
-        match (e.min, e.max) {
-            (None, None) => check
-                .fail(format!("{at}.metric"), "an expectation needs a bound: `min`, `max` or both"),
-            (Some(min), Some(max)) if min > max => {
-                check.fail(format!("{at}.min"), format!("min {min} exceeds max {max}"));
-            }
-            _ => {}
-        }
-        check.non_negative(&format!("{at}.tolerance"), e.tolerance);
-        if e.at != 0.0 {
-            let timing = &scenario.timing;
-            if !spec.by_time {
-                check.fail(format!("{at}.at"), format!("{} has a value at t = 0 only", e.metric));
-            } else if e.bucket.is_some() {
-                check.fail(format!("{at}.at"), "distance buckets are scored at t = 0 only");
-            } else if !(e.at > 0.0 && e.at <= timing.eval_horizon * (1.0 + 1e-9))
-                || whole_multiple(e.at, timing.eval_step).is_none()
-            {
-                check.fail(
-                    format!("{at}.at"),
-                    format!(
-                        "must be a multiple of timing.eval_step ({} s) within \
-                         timing.eval_horizon ({} s), found {}",
-                        timing.eval_step, timing.eval_horizon, e.at
-                    ),
-                );
-            }
-        }
-        match (spec.buckets, e.bucket) {
-            (Buckets::Required, None) => {
-                check.fail(format!("{at}.metric"), format!("{} needs a `bucket`", e.metric));
-            }
-            (Buckets::Unsupported, Some(_)) => {
-                check.fail(format!("{at}.bucket"), format!("{} has no distance buckets", e.metric));
-            }
-            (_, Some(bucket)) if !crate::BUCKETS.contains(&bucket) => check.fail(
-                format!("{at}.bucket"),
-                format!(
-                    "must be one of [0, 5], [5, 10], [10, 20], [20, 40] (the study's distance \
-                     buckets), found [{}, {}]",
-                    bucket[0], bucket[1]
-                ),
-            ),
-            _ => {}
-        }
-        if let Some(class) = &e.class {
-            if !["sde_ap", "sde_apd", "iou_ap", "iou_apd"].contains(&e.metric.as_str()) {
-                check.fail(
-                    format!("{at}.class"),
-                    format!(
-                        "{} has no per-class values (sde_ap, sde_apd, iou_ap and iou_apd do)",
-                        e.metric
-                    ),
-                );
-            } else if e.at != 0.0 || e.bucket.is_some() {
-                check.fail(
-                    format!("{at}.class"),
-                    "per-class values are at t = 0 over all distances",
-                );
-            } else if !["vehicle", "cyclist", "pedestrian"].contains(&class.as_str()) {
-                check.fail(
-                    format!("{at}.class"),
-                    format!("unknown class {class:?}: use vehicle, cyclist or pedestrian"),
-                );
-            }
-        }
-        sweep(&mut check, scenario, e, &at);
-        if e.detector.is_none()
-            && !matches!(scenario.perception.model, PerceptionModel::Detector(_))
-        {
-            check.fail(
-                format!("{at}.detector"),
-                "name a `detector`: the scenario's perception model is the ground truth",
-            );
-        }
-    }
-    check.problems
-}
-
-/// An expectation on a row of the study's sweep tables: `delta` (of [`DELTAS`], for
-/// [`DELTA_METRICS`]) or `beta` (of [`BETAS`], for [`BETA_METRICS`]), not both, at t = 0 over
-/// all distances and classes, of box representations (the study sweeps boxes only, as the
-/// supplement does).
-fn sweep(check: &mut Check, scenario: &Scenario, e: &Expectation, at: &str) {
-    let (field, value, values, metrics, table): (_, _, &[f64], &[&str], _) = match (e.delta, e.beta)
-    {
-        (None, None) => return,
-        (Some(_), Some(_)) => {
-            check.fail(format!("{at}.beta"), "name a `delta` or a `beta`, not both");
-            return;
-        }
-        (Some(d), None) => ("delta", d, &DELTAS, &DELTA_METRICS, "sweep_delta"),
-        (None, Some(b)) => ("beta", b, &BETAS, &BETA_METRICS, "sweep_beta"),
-    };
-    let path = format!("{at}.{field}");
-    if !metrics.contains(&e.metric.as_str()) {
-        check.fail(
-            &path,
-            format!("{} has no {field} sweep ({table} has {})", e.metric, metrics.join(" and ")),
-        );
-    } else if !values.contains(&value) {
-        let listed: Vec<String> = values.iter().map(f64::to_string).collect();
-        check.fail(
-            &path,
-            format!("must be one of {} ({table}'s rows), found {value}", listed.join(", ")),
-        );
-    } else if e.at != 0.0 || e.bucket.is_some() || e.class.is_some() {
-        check.fail(&path, "the sweeps are at t = 0 over all distances and classes");
-    }
-    let own = match &scenario.perception.model {
-        PerceptionModel::Detector(d) => Some(d.shape),
-        PerceptionModel::GroundTruth => None,
-    };
-    for (role, shape) in [
-        ("detector", e.detector.as_ref().map(|d| d.shape).or(own)),
-        ("than", e.than.as_ref().map(|d| d.shape)),
-    ] {
-        if shape.is_some_and(|s| s != ShapeKind::Box) {
-            check.fail(
-                format!("{at}.{role}"),
-                format!("the {field} sweep is of box representations: its shape must be box"),
-            );
-        }
-    }
-}
-
-#[derive(Default)]
-struct Check {
-    problems: Vec<FieldProblem>,
+/// A lane's links, both ways.
+struct LaneLinks<'a> {
+    successors: BTreeSet<&'a str>,
+    predecessors: BTreeSet<&'a str>,
 }
 
 impl Check {
-    fn fail(&mut self, path: impl Into<String>, message: impl Into<String>) {
-        self.problems.push((path.into(), message.into()));
-    }
-
-    fn positive(&mut self, path: &str, value: f64) {
-        if value <= 0.0 {
-            self.fail(path, format!("must be positive, found {value}"));
-        }
-    }
-
-    fn non_negative(&mut self, path: &str, value: f64) {
-        if value < 0.0 {
-            self.fail(path, format!("must not be negative, found {value}"));
-        }
-    }
-
     fn lane(&mut self, path: &str, id: &str, lanes: &BTreeMap<&str, LaneLinks<'_>>) -> bool {
         let known = lanes.contains_key(id);
         if !known {
@@ -287,12 +122,6 @@ impl Check {
         }
         known
     }
-}
-
-/// A lane's links, both ways.
-struct LaneLinks<'a> {
-    successors: BTreeSet<&'a str>,
-    predecessors: BTreeSet<&'a str>,
 }
 
 fn timing(check: &mut Check, timing: &Timing) {
@@ -376,14 +205,6 @@ fn lidar(check: &mut Check, scenario: &Scenario) {
             ),
         );
     }
-}
-
-/// `seconds / unit` when it is a whole number to within 1e-9 relative, as `0.1 / 0.05` is
-/// (floating-point division gives 2.0000000000000004 for some such pairs).
-pub fn whole_multiple(seconds: f64, unit: f64) -> Option<u64> {
-    let ratio = seconds / unit;
-    let rounded = ratio.round();
-    ((ratio - rounded).abs() <= 1e-9 * rounded.max(1.0) && rounded >= 0.0).then_some(rounded as u64)
 }
 
 fn road<'a>(check: &mut Check, scenario: &'a Scenario) -> BTreeMap<&'a str, LaneLinks<'a>> {
@@ -582,52 +403,4 @@ fn trajectory(check: &mut Check, at: &str, trajectory: &crate::actor::Trajectory
             );
         }
     }
-}
-
-/// Every problem in a detector preset (paths inside the preset file).
-pub(crate) fn detector(params: &DetectorParams) -> Vec<FieldProblem> {
-    let mut check = Check::default();
-    check.non_negative("range_growth", params.range_growth);
-    if params.points_full < 1.0 {
-        check.fail("points_full", format!("must be at least 1, found {}", params.points_full));
-    }
-    let b = params.bbox;
-    for (field, value) in [
-        ("box.range_sd", b.range_sd),
-        ("box.bearing_sd", b.bearing_sd),
-        ("box.heading_sd", b.heading_sd),
-        ("box.length_sd", b.length_sd),
-        ("box.width_sd", b.width_sd),
-        ("false_positives.per_frame", params.false_positives.per_frame),
-        ("score.noise_sd", params.score.noise_sd),
-        ("score.error_weight", params.score.error_weight),
-        ("starpoly.visible_sd", params.starpoly.visible_sd),
-        ("starpoly.occluded_sd", params.starpoly.occluded_sd),
-    ] {
-        check.non_negative(field, value);
-    }
-    for (field, value) in [
-        ("miss.base", params.miss.base),
-        ("miss.per_m", params.miss.per_m),
-        ("miss.occluded", params.miss.occluded),
-    ] {
-        if !(0.0..=1.0).contains(&value) {
-            check.fail(field, format!("must be in [0, 1], found {value}"));
-        }
-    }
-    for (field, value) in [
-        ("score.base", params.score.base),
-        ("score.false_positive_max", params.score.false_positive_max),
-    ] {
-        if !(0.05..=1.0).contains(&value) {
-            check.fail(field, format!("must be in [0.05, 1], found {value}"));
-        }
-    }
-    if params.starpoly.correlation < 1.0 {
-        check.fail(
-            "starpoly.correlation",
-            format!("must be at least 1 direction, found {}", params.starpoly.correlation),
-        );
-    }
-    check.problems
 }

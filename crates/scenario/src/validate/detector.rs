@@ -1,0 +1,53 @@
+//! A detector preset's checks.
+
+use super::Check;
+use crate::error::FieldProblem;
+use crate::perception::DetectorParams;
+
+/// Every problem in a detector preset (paths inside the preset file).
+pub(crate) fn detector(params: &DetectorParams) -> Vec<FieldProblem> {
+    let mut check = Check::default();
+    check.non_negative("range_growth", params.range_growth);
+    if params.points_full < 1.0 {
+        check.fail("points_full", format!("must be at least 1, found {}", params.points_full));
+    }
+    let b = params.bbox;
+    for (field, value) in [
+        ("box.range_sd", b.range_sd),
+        ("box.bearing_sd", b.bearing_sd),
+        ("box.heading_sd", b.heading_sd),
+        ("box.length_sd", b.length_sd),
+        ("box.width_sd", b.width_sd),
+        ("false_positives.per_frame", params.false_positives.per_frame),
+        ("score.noise_sd", params.score.noise_sd),
+        ("score.error_weight", params.score.error_weight),
+        ("starpoly.visible_sd", params.starpoly.visible_sd),
+        ("starpoly.occluded_sd", params.starpoly.occluded_sd),
+    ] {
+        check.non_negative(field, value);
+    }
+    for (field, value) in [
+        ("miss.base", params.miss.base),
+        ("miss.per_m", params.miss.per_m),
+        ("miss.occluded", params.miss.occluded),
+    ] {
+        if !(0.0..=1.0).contains(&value) {
+            check.fail(field, format!("must be in [0, 1], found {value}"));
+        }
+    }
+    for (field, value) in [
+        ("score.base", params.score.base),
+        ("score.false_positive_max", params.score.false_positive_max),
+    ] {
+        if !(0.05..=1.0).contains(&value) {
+            check.fail(field, format!("must be in [0.05, 1], found {value}"));
+        }
+    }
+    if params.starpoly.correlation < 1.0 {
+        check.fail(
+            "starpoly.correlation",
+            format!("must be at least 1 direction, found {}", params.starpoly.correlation),
+        );
+    }
+    check.problems
+}
