@@ -384,12 +384,48 @@ fn built_in_presets_are_found_from_any_folder_and_a_file_beside_overrides_them()
     assert!(out.status.success(), "{}", text(&out).1);
     let frames = |run: &str| std::fs::read(dir.join(run).join("frames.json")).unwrap();
     assert_eq!(frames("built-in"), frames("file"));
+    // Each run's summary says which preset it used.
+    let summary = |run: &str| std::fs::read_to_string(dir.join(run).join("summary.md")).unwrap();
+    assert!(summary("built-in").contains("Detector preset: built-in preset pvrcnn-like."));
+    assert!(
+        summary("file").contains("Detector preset: ./detectors/pvrcnn-like.toml.")
+            || summary("file").contains("Detector preset: detectors/pvrcnn-like.toml."),
+        "{}",
+        summary("file")
+    );
     // A different file of that name overrides it: no misses and no false positives change
     // the detections.
     std::fs::write(dir.join("detectors/pvrcnn-like.toml"), "description = \"mine\"\n").unwrap();
     let out = egolab(&dir, &["run", "s.toml", "--out", "override"]);
     assert!(out.status.success(), "{}", text(&out).1);
     assert_ne!(frames("built-in"), frames("override"));
+    // So does a study's provenance.
+    let out = egolab(
+        &dir,
+        &[
+            "study",
+            "s.toml",
+            "--episodes",
+            "1",
+            "--presets",
+            "pvrcnn-like,gt-box",
+            "--shapes",
+            "box",
+            "--quiet",
+            "--out",
+            "study",
+        ],
+    );
+    assert!(out.status.success(), "{}", text(&out).1);
+    let results: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("study/results.json")).unwrap()).unwrap();
+    assert_eq!(
+        results["provenance"]["presets"],
+        serde_json::json!([
+            { "name": "pvrcnn-like", "from": "detectors/pvrcnn-like.toml" },
+            { "name": "gt-box", "from": "built-in preset gt-box" },
+        ])
+    );
     let (stdout, _) = text(&egolab(&dir, &["presets"]));
     let names: Vec<&str> =
         stdout.lines().skip(1).filter_map(|l| l.split_whitespace().next()).collect();

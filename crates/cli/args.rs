@@ -1,6 +1,7 @@
 //! The command line.
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use egolab_metrics::{Config, DistanceBucket, Interp, IouRegion};
 use std::path::PathBuf;
 
 /// egolab: is your 3D detector good where it matters for the car?
@@ -329,35 +330,41 @@ pub struct EvalArgs {
     pub metric: MetricArgs,
 }
 
-/// The metric settings; defaults from shared/spec/metrics.md.
+/// The metric settings; defaults are `egolab_metrics::Config::default()`, the spec's
+/// (shared/spec/metrics.md), read at start-up so that they are written once.
 #[derive(Debug, Args)]
 pub struct MetricArgs {
     /// SDE threshold of a true positive, metres.
-    #[arg(long, default_value_t = 0.2, value_name = "M")]
+    #[arg(long, default_value_t = Config::default().delta_m, value_name = "M")]
     pub delta: f64,
     /// Inverse-distance exponent of SDE-APD and IoU-APD (0 gives plain AP).
-    #[arg(long, default_value_t = 3.0)]
+    #[arg(long, default_value_t = Config::default().beta)]
     pub beta: f64,
     /// Matching gate on centre distance, metres (closed).
-    #[arg(long, default_value_t = 3.0, value_name = "M")]
+    #[arg(long, default_value_t = Config::default().gate_m, value_name = "M")]
     pub gate: f64,
     /// Lower clamp of the APD distance, metres (> 0).
-    #[arg(long, default_value_t = 1.0, value_name = "M")]
+    #[arg(long, default_value_t = Config::default().d_min_m, value_name = "M")]
     pub dmin: f64,
     /// IoU threshold of an IoU-AP true positive.
-    #[arg(long = "iou-thr", default_value_t = 0.7)]
+    #[arg(long = "iou-thr", default_value_t = Config::default().iou_thr)]
     pub iou_thr: f64,
     /// Growth of the ego box for the collision test: length and width times 1 + SCALE.
-    #[arg(long = "ego-scale", default_value_t = 0.8, value_name = "SCALE")]
+    #[arg(long = "ego-scale", default_value_t = Config::default().ego_scale, value_name = "SCALE")]
     pub ego_scale: f64,
     /// Regions IoU compares: true boundaries (default) or boxes, as the paper's IoU.
-    #[arg(long = "iou-region", value_enum, default_value_t = IouRegionArg::Boundary)]
+    #[arg(long = "iou-region", value_enum, default_value_t = Config::default().iou_region.into())]
     pub iou_region: IouRegionArg,
     /// Area under the precision-recall curve: every recall step, or 101 points.
-    #[arg(long, value_enum, default_value_t = InterpArg::AllPoint)]
+    #[arg(long, value_enum, default_value_t = Config::default().interp.into())]
     pub interp: InterpArg,
     /// Distance-bucket edges in metres, increasing: "0,5,10,20,40" gives [0,5), [5,10), ...
-    #[arg(long, value_name = "EDGES", default_value = "0,5,10,20,40", value_parser = parse_edges)]
+    #[arg(
+        long,
+        value_name = "EDGES",
+        default_value_t = Edges::of(&Config::default().buckets),
+        value_parser = parse_edges
+    )]
     pub buckets: Edges,
 }
 
@@ -381,6 +388,46 @@ pub enum InterpArg {
 /// Distance-bucket edges, checked: at least two, finite, non-negative, increasing.
 #[derive(Clone, Debug)]
 pub struct Edges(pub Vec<f64>);
+
+impl Edges {
+    /// The edges of contiguous `buckets` (the default configuration's are).
+    fn of(buckets: &[DistanceBucket]) -> Edges {
+        let mut edges: Vec<f64> = buckets.iter().map(|b| b.min_m).collect();
+        edges.extend(buckets.last().map(|b| b.max_m));
+        Edges(edges)
+    }
+}
+
+/// `0,5,10,20,40`, as `--buckets` takes them.
+impl std::fmt::Display for Edges {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        for (idx, edge) in self.0.iter().enumerate() {
+            if idx > 0 {
+                f.write_str(",")?;
+            }
+            write!(f, "{edge}")?;
+        }
+        Ok(())
+    }
+}
+
+impl From<IouRegion> for IouRegionArg {
+    fn from(region: IouRegion) -> IouRegionArg {
+        match region {
+            IouRegion::Boundary => IouRegionArg::Boundary,
+            IouRegion::Box => IouRegionArg::Box,
+        }
+    }
+}
+
+impl From<Interp> for InterpArg {
+    fn from(interp: Interp) -> InterpArg {
+        match interp {
+            Interp::AllPoint => InterpArg::AllPoint,
+            Interp::Point101 => InterpArg::Point101,
+        }
+    }
+}
 
 fn parse_edges(text: &str) -> Result<Edges, String> {
     let edges: Vec<f64> = text

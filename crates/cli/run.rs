@@ -2,7 +2,6 @@
 
 use crate::{eval, exit, output, summary};
 use anyhow::Context;
-use egolab_frames::NamedPair;
 use egolab_scenario::ScenarioFile;
 use egolab_study::{RunError, RunOptions, RunOutput};
 use std::fmt::Write as _;
@@ -85,15 +84,6 @@ pub fn run(args: &RunArgs) -> anyhow::Result<u8> {
             .map_err(unwrap_scenario)?,
         None => egolab_study::run(&file, options).map_err(unwrap_scenario)?,
     };
-    let pairs: Vec<NamedPair> = out
-        .pairs
-        .iter()
-        .map(|(frame, gt, result)| NamedPair {
-            frame: frame.clone(),
-            gt: gt.clone(),
-            result: result.clone(),
-        })
-        .collect();
     // A recording named inside the folder goes in with the rest (written after the swap, it
     // would be lost to, or survive from, another run).
     let recording_inside = recording
@@ -112,7 +102,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<u8> {
         egolab_frames::write_frames_json(&mut frames, &out.frames)?;
         frames.flush()?;
         let mut metrics = file("metrics.json")?;
-        egolab_frames::write_metrics_json(&mut metrics, &out.config, &out.report, &pairs)?;
+        egolab_frames::write_metrics_json(&mut metrics, &out.config, &out.report, &out.pairs)?;
         metrics.flush()?;
         if !out.outcomes.is_empty() {
             let mut text = serde_json::to_string_pretty(&outcomes_json(&out))?;
@@ -183,6 +173,9 @@ fn render(scenario: &Path, frames_path: &Path, out: &RunOutput) -> String {
         out.frames.len(),
         n_gt
     );
+    if let Some(preset) = &out.preset {
+        let _ = writeln!(s, "Detector preset: {preset}.\n");
+    }
     let _ = writeln!(s, "## Collisions\n");
     if out.collisions.is_empty() {
         let _ = writeln!(s, "None: no two outlines overlapped.\n");

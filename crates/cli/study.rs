@@ -3,8 +3,8 @@
 use crate::args::StudyArgs;
 use crate::exit;
 use anyhow::Context;
-use egolab_scenario::{ScenarioFile, ShapeKind};
-use egolab_study::correlation::{self, Configuration, StudyOptions, Tables};
+use egolab_scenario::ShapeKind;
+use egolab_study::correlation::{self, Configuration, StudyInput, StudyOptions, Tables};
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -24,7 +24,8 @@ pub fn study(args: &StudyArgs) -> anyhow::Result<u8> {
             files.push((file, sha256.clone()));
         }
     }
-    let inputs: Vec<(&ScenarioFile, &str)> = files.iter().map(|(f, h)| (f, h.as_str())).collect();
+    let inputs: Vec<StudyInput<'_>> =
+        files.iter().map(|(file, h)| StudyInput { file, sha256: Some(h.as_str()) }).collect();
     let configurations = configurations(&args.presets, &args.shapes);
     let out_dir = match &args.out {
         Some(dir) => dir.clone(),
@@ -65,8 +66,7 @@ pub fn study(args: &StudyArgs) -> anyhow::Result<u8> {
     bar.finish_and_clear();
     let elapsed = started.elapsed().as_secs_f64();
     let tables = Tables::of(&study);
-    let files = correlation::render(&study, &tables)
-        .map_err(|e| anyhow::anyhow!("drawing the report: {e}"))?;
+    let files = correlation::render(&study, &tables).context("making the report")?;
     let pair_times = study.pair_times();
     let info = serde_json::json!({
         "elapsed_s": elapsed,

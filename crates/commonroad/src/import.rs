@@ -508,10 +508,9 @@ impl Lane {
         let mut s = 0.0;
         for w in self.centre.windows(2) {
             let (a, b) = (w[0], w[1]);
-            let seg = b - a;
-            let len = seg.length();
-            let u = ((p - a).dot(seg) / (len * len)).clamp(0.0, 1.0);
-            let d = (a + seg * u - p).length();
+            let len = (b - a).length();
+            let u = egolab_geom::nearest_on_segment(p, a, b);
+            let d = (a + (b - a) * u - p).length();
             if d < best.1 {
                 best = (s + u * len, d);
             }

@@ -69,20 +69,24 @@ pub fn ring_intersects_box(ring: &[Vec2], bx: &SolidBox) -> bool {
     })
 }
 
+/// Where on the segment from `a` to `b` the point nearest `p` lies: the fraction of the way
+/// from `a`, in [0, 1] (0 for a segment of no length).
+pub fn nearest_on_segment(p: Vec2, a: Vec2, b: Vec2) -> f64 {
+    let ab = b - a;
+    let squared = ab.dot(ab);
+    if squared > 0.0 { ((p - a).dot(ab) / squared).clamp(0.0, 1.0) } else { 0.0 }
+}
+
+/// The distance from `p` to the segment from `a` to `b`, metres.
+pub fn distance_to_segment(p: Vec2, a: Vec2, b: Vec2) -> f64 {
+    (p - (a + (b - a) * nearest_on_segment(p, a, b))).length()
+}
+
 /// The distance from `p` to the nearest point of the closed polyline `ring` (its edges, not
 /// its inside), metres.
 pub fn distance_to_ring(p: Vec2, ring: &[Vec2]) -> f64 {
     (0..ring.len())
-        .map(|i| {
-            let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
-            let edge = b - a;
-            let t = if edge.dot(edge) > 0.0 {
-                ((p - a).dot(edge) / edge.dot(edge)).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            (p - (a + edge * t)).length()
-        })
+        .map(|i| distance_to_segment(p, ring[i], ring[(i + 1) % ring.len()]))
         .fold(f64::INFINITY, f64::min)
 }
 
@@ -121,6 +125,19 @@ mod tests {
 
     fn solid(x: f64, y: f64, l: f64, w: f64) -> SolidBox {
         SolidBox::new(&bx(x, y, l, w))
+    }
+
+    /// By hand: (1, 1) is 1 m above the middle of (0, 0)-(2, 0); (-1, 0) is 1 m before its
+    /// start (clamped to 0); a segment of no length is its point, 5 m from (3, 4).
+    #[test]
+    fn the_nearest_point_of_a_segment_is_clamped_to_its_ends() {
+        let (a, b) = (Vec2::new(0.0, 0.0), Vec2::new(2.0, 0.0));
+        assert_eq!(nearest_on_segment(Vec2::new(1.0, 1.0), a, b), 0.5);
+        assert_eq!(distance_to_segment(Vec2::new(1.0, 1.0), a, b), 1.0);
+        assert_eq!(nearest_on_segment(Vec2::new(-1.0, 0.0), a, b), 0.0);
+        assert_eq!(distance_to_segment(Vec2::new(-1.0, 0.0), a, b), 1.0);
+        assert_eq!(nearest_on_segment(Vec2::new(5.0, 3.0), a, b), 1.0);
+        assert_eq!(distance_to_segment(Vec2::new(3.0, 4.0), a, a), 5.0);
     }
 
     #[test]

@@ -41,8 +41,8 @@ mod vec2;
 pub use error::GeomError;
 pub use hull::ConvexHull;
 pub use intersects::{
-    SolidBox, distance_to_ring, point_in_ring, point_in_ring_winding, points_intersect_box,
-    ring_intersects_box,
+    SolidBox, distance_to_ring, distance_to_segment, nearest_on_segment, point_in_ring,
+    point_in_ring_winding, points_intersect_box, ring_intersects_box,
 };
 pub use oriented_box::Box2;
 pub use point_set::PointSet;

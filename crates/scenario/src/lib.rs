@@ -187,6 +187,12 @@ impl ScenarioFile {
         read_preset(&self.source, &self.presets, name, "perception.model.detector.preset")
     }
 
+    /// The detector preset the file's perception model names, read (`None`: the ground
+    /// truth).
+    pub fn preset(&self) -> Option<&Preset> {
+        self.preset.as_ref()
+    }
+
     /// The file's text and name, to locate later problems.
     pub fn source(&self) -> &Source {
         &self.source

@@ -2,11 +2,12 @@
 //! t = 0 with a fixed step, every pose and contact recorded.
 
 use crate::closed_loop::{self as cl, EgoPlanner, Intent, Perceive};
-use crate::lidar::{LidarModel, Scan, Vertical};
+use crate::lidar::{LidarModel, Vertical};
 use crate::motion::{self, Follow, Motion};
 use crate::outline::Outline;
+use crate::record::Record;
 use crate::road::RoadMap;
-use crate::world::{Contact, World};
+use crate::world::World;
 use egolab_geom::{Pose2, Vec2};
 use egolab_scenario::FieldProblem;
 use egolab_scenario::{Behaviour, Limits, Mode, Planner, Scenario, Vehicle, draw, whole_multiple};
@@ -49,8 +50,10 @@ pub struct ClosedLoop {
     /// Steps between perception frames; the planner perceives to the run's last step (it
     /// drives on past the frames that are scored).
     pub perception_every: u64,
-    /// The ego's top speed and limits.
-    pub ego: (f64, Limits),
+    /// The ego's top speed, m/s.
+    pub ego_top_speed: f64,
+    /// The ego's drive's limits.
+    pub ego_limits: Limits,
     /// Followers of the ego.
     pub followers: Vec<cl::Follower>,
 }
@@ -64,27 +67,6 @@ pub struct ClosedLoopRun {
     pub intents: Vec<Intent>,
     /// The ego's speed plan as the planner built it.
     pub ego: Follow,
-}
-
-/// Everything that happened in an episode.
-#[derive(Clone, Debug)]
-pub struct Record {
-    /// The step, seconds; step `k` is at time `k * dt`.
-    pub dt: f64,
-    /// `poses[k][i]`: user `i`'s pose at step `k` (`None`: not in the world).
-    pub poses: Vec<Vec<Option<Pose2>>>,
-    /// Contacts that began, with the step at which rapier reported them.
-    pub contacts: Vec<(u64, Contact)>,
-    /// Every lidar scan, in time order.
-    pub scans: Vec<Scan>,
-}
-
-impl Record {
-    /// The latest scan taken at or before `step` (what a frame at `step` sees).
-    pub fn latest_scan(&self, step: usize) -> Option<&Scan> {
-        let after = self.scans.partition_point(|scan| scan.step as usize <= step);
-        after.checked_sub(1).map(|idx| &self.scans[idx])
-    }
 }
 
 impl Episode {
@@ -115,143 +97,56 @@ impl Episode {
         };
         let mut problems = Vec::new();
         let mut actors = Vec::new();
-
         let ego_outline = outline(&scenario.ego.vehicle, "ego.vehicle").map_err(|p| vec![p])?;
         let closed = scenario.mode == Mode::ClosedLoop;
-        // In closed loop the planner sets the speed: the drive gives the route, start and top
-        // speed, and its scripted changes are not followed.
-        let ego_motion = match (&scenario.ego.drive, &scenario.ego.trajectory) {
-            (_, Some(trajectory)) => {
-                motion::samples(&road, trajectory, scenario.ego.vehicle.kind, "ego.trajectory")
-                    .map(Motion::Samples)
-            }
-            (Some(drive), None) => {
-                let mut ego_drive = drive.clone();
-                if closed {
-                    ego_drive.speed_changes.clear();
-                    ego_drive.stops.clear();
-                    ego_drive.stop_and_go = None;
-                    ego_drive.lane_changes.clear();
-                }
-                Follow::new(&road, &ego_drive, &ego_outline, horizon, "ego.drive")
-                    .map(Motion::Follow)
-            }
-            (None, None) => unreachable!("the reader refuses an ego without a drive"),
-        };
-        match ego_motion {
-            Ok(Motion::Follow(follow)) => {
-                let reached = follow.centre_s(horizon);
-                if reached > follow.route_length() {
-                    let t = first_time_past(&follow, follow.route_length(), horizon);
-                    problems.push(FieldProblem::new(
-                        "ego.drive.route",
-                        format!(
-                            "the ego leaves the road: it reaches the end of its route ({:.1} m) at t = {t:.2} s, \
-                             before the run ends at {horizon} s (extend the route or slow the ego)",
-                            follow.route_length()
-                        ),
-                    ));
-                }
-                actors.push(Actor {
-                    id: "ego".to_owned(),
-                    outline: ego_outline,
-                    motion: Motion::Follow(follow),
-                });
-            }
+        match ego_motion(scenario, &road, &ego_outline, horizon) {
             Ok(motion) => actors.push(Actor { id: "ego".to_owned(), outline: ego_outline, motion }),
             Err(problem) => problems.push(problem),
         }
         for (idx, object) in scenario.objects.iter().enumerate() {
             let at = format!("objects[{idx}]");
-            let body = match outline(&object.vehicle, &format!("{at}.vehicle")) {
-                Ok(body) => body,
-                Err(problem) => {
-                    problems.push(problem);
-                    continue;
-                }
-            };
-            let field = format!("{at}.behaviour.{}", object.behaviour.name());
-            let motion = match &object.behaviour {
-                Behaviour::Parked(parked) => {
-                    motion::parked(&road, parked, &field).map(Motion::Parked)
-                }
-                Behaviour::Trajectory(trajectory) => {
-                    motion::samples(&road, trajectory, object.vehicle.kind, &field)
-                        .map(Motion::Samples)
-                }
-                other => {
-                    let drive = other.drive().expect("the other kinds drive");
-                    Follow::new(&road, drive, &body, horizon, &field).map(Motion::Follow)
-                }
-            };
+            let motion = outline(&object.vehicle, &format!("{at}.vehicle")).and_then(|body| {
+                let field = format!("{at}.behaviour.{}", object.behaviour.name());
+                let motion = match &object.behaviour {
+                    Behaviour::Parked(parked) => {
+                        motion::parked(&road, parked, &field).map(Motion::Parked)
+                    }
+                    Behaviour::Trajectory(trajectory) => {
+                        motion::samples(&road, trajectory, object.vehicle.kind, &field)
+                            .map(Motion::Samples)
+                    }
+                    other => match other.drive() {
+                        Some(drive) => {
+                            Follow::new(&road, drive, &body, horizon, &field).map(Motion::Follow)
+                        }
+                        None => Err(FieldProblem::new(field, "this behaviour has no motion")),
+                    },
+                };
+                motion.map(|motion| Actor { id: object.id.clone(), outline: body, motion })
+            });
             match motion {
-                Ok(motion) => actors.push(Actor { id: object.id.clone(), outline: body, motion }),
+                Ok(actor) => actors.push(actor),
                 Err(problem) => problems.push(problem),
             }
         }
-        let lidar = &scenario.lidar;
-        let lidar = LidarModel {
-            range: lidar.range,
-            rays: (std::f64::consts::TAU / lidar.resolution).round() as usize,
-            every_steps: whole_multiple(1.0 / lidar.rate, timing.dt)
-                .expect("checked by the reader"),
-            // Open loop scans only while frames are taken (the evaluation horizon provides
-            // future poses); in closed loop the ego drives on its scans to the end.
-            until_step: if closed {
-                steps
-            } else {
-                (timing.duration / timing.dt + 1e-9).floor() as u64
-            },
-            range_noise: lidar.range_noise,
-            range_noise_per_m: lidar.range_noise_per_m,
-            dropout: lidar.dropout,
-            mount: Vec2::new(lidar.mount.x, lidar.mount.y),
-            clutter: lidar.clutter,
-            dropout_per_m: lidar.dropout_per_m,
-            vertical: lidar
-                .mount
-                .height
-                .map(|height| Vertical { height, lowest_tan: lidar.lowest_beam.tan() }),
-            fade_range: lidar.fade_range,
-        };
-        let closed_loop = closed.then(|| {
-            let frame_steps = whole_multiple(1.0 / timing.perception_rate, timing.dt)
-                .expect("checked by the reader")
-                .max(1);
-            ClosedLoop {
-                planner: scenario.ego.planner,
-                perception_every: frame_steps,
-                ego: scenario
-                    .ego
-                    .drive()
-                    .map(|d| (d.top_speed(), d.limits))
-                    .expect("the reader refuses closed loop without an ego drive"),
-                followers: scenario
-                    .objects
-                    .iter()
-                    .enumerate()
-                    .filter_map(|(idx, object)| {
-                        let follows = object.follows_ego?;
-                        let drive = object.behaviour.drive()?;
-                        let front = actors.get(idx + 1)?.outline.tight_size().0 / 2.0;
-                        Some(cl::Follower {
-                            user: idx + 1,
-                            follows,
-                            top: drive.top_speed(),
-                            limits: drive.limits,
-                            front,
-                        })
-                    })
-                    .collect(),
+        let closed_loop = if closed {
+            match closed_loop(scenario, &actors) {
+                Ok(config) => Some(config),
+                Err(problem) => {
+                    problems.push(problem);
+                    None
+                }
             }
-        });
+        } else {
+            None
+        };
         if problems.is_empty() {
             Ok(Episode {
                 actors,
                 dt: timing.dt,
                 steps,
                 road,
-                lidar: Some(lidar),
+                lidar: Some(lidar(scenario, steps)),
                 noise_stream: (seed, episode),
                 closed_loop,
             })
@@ -270,8 +165,8 @@ impl Episode {
         let period = config.perception_every as f64 * self.dt;
         let mut planner = EgoPlanner::new(
             &config.planner,
-            config.ego.1,
-            config.ego.0,
+            config.ego_limits,
+            config.ego_top_speed,
             ego_width,
             ego_length / 2.0,
             period,
@@ -352,6 +247,112 @@ impl Episode {
         }
         record
     }
+}
+
+/// The ego's motion: its replayed trajectory, or its drive followed to `horizon` (in closed
+/// loop the planner sets the speed: the drive gives the route, start and top speed, and its
+/// scripted changes are not followed), which must not leave the end of its route.
+fn ego_motion(
+    scenario: &Scenario,
+    road: &RoadMap,
+    outline: &Outline,
+    horizon: f64,
+) -> Result<Motion, FieldProblem> {
+    let ego = &scenario.ego;
+    let drive = match (&ego.drive, &ego.trajectory) {
+        (_, Some(trajectory)) => {
+            return motion::samples(road, trajectory, ego.vehicle.kind, "ego.trajectory")
+                .map(Motion::Samples);
+        }
+        (Some(drive), None) => drive,
+        (None, None) => return Err(FieldProblem::new("ego", "the ego needs a `drive`")),
+    };
+    let mut drive = drive.clone();
+    if scenario.mode == Mode::ClosedLoop {
+        drive.speed_changes.clear();
+        drive.stops.clear();
+        drive.stop_and_go = None;
+        drive.lane_changes.clear();
+    }
+    let follow = Follow::new(road, &drive, outline, horizon, "ego.drive")?;
+    if follow.centre_s(horizon) > follow.route_length() {
+        let t = first_time_past(&follow, follow.route_length(), horizon);
+        return Err(FieldProblem::new(
+            "ego.drive.route",
+            format!(
+                "the ego leaves the road: it reaches the end of its route ({:.1} m) at t = {t:.2} s, \
+                 before the run ends at {horizon} s (extend the route or slow the ego)",
+                follow.route_length()
+            ),
+        ));
+    }
+    Ok(Motion::Follow(follow))
+}
+
+/// The scenario's lidar as the simulator casts it. Open loop scans only while frames are
+/// taken (the evaluation horizon provides future poses); in closed loop the ego drives on its
+/// scans to the end, step `steps`.
+fn lidar(scenario: &Scenario, steps: u64) -> LidarModel {
+    let (lidar, timing) = (&scenario.lidar, &scenario.timing);
+    LidarModel {
+        range: lidar.range,
+        rays: (std::f64::consts::TAU / lidar.resolution).round() as usize,
+        // The reader checked that a scan period is a whole number of steps.
+        every_steps: whole_multiple(1.0 / lidar.rate, timing.dt).unwrap_or(1).max(1),
+        until_step: if scenario.mode == Mode::ClosedLoop {
+            steps
+        } else {
+            (timing.duration / timing.dt + 1e-9).floor() as u64
+        },
+        range_noise: lidar.range_noise,
+        range_noise_per_m: lidar.range_noise_per_m,
+        dropout: lidar.dropout,
+        mount: Vec2::new(lidar.mount.x, lidar.mount.y),
+        clutter: lidar.clutter,
+        dropout_per_m: lidar.dropout_per_m,
+        vertical: lidar
+            .mount
+            .height
+            .map(|height| Vertical { height, lowest_tan: lidar.lowest_beam.tan() }),
+        fade_range: lidar.fade_range,
+    }
+}
+
+/// What a closed-loop episode of `scenario` needs beyond its `actors`' planned motions: the
+/// ego's planner and drive limits, the perception period, and the followers of the ego.
+fn closed_loop(scenario: &Scenario, actors: &[Actor]) -> Result<ClosedLoop, FieldProblem> {
+    let timing = &scenario.timing;
+    let drive = scenario
+        .ego
+        .drive()
+        .ok_or_else(|| FieldProblem::new("ego.trajectory", "closed loop needs an `ego.drive`"))?;
+    let followers = scenario
+        .objects
+        .iter()
+        .enumerate()
+        .filter_map(|(idx, object)| {
+            let follows = object.follows_ego?;
+            let drive = object.behaviour.drive()?;
+            let front = actors.get(idx + 1)?.outline.tight_size().0 / 2.0;
+            Some(cl::Follower {
+                user: idx + 1,
+                follows,
+                top: drive.top_speed(),
+                limits: drive.limits,
+                front,
+            })
+        })
+        .collect();
+    Ok(ClosedLoop {
+        planner: scenario.ego.planner,
+        // The reader checked that a perception period is a whole number of steps.
+        perception_every: whole_multiple(1.0 / timing.perception_rate, timing.dt)
+            .unwrap_or(1)
+            .max(1),
+        ego_top_speed: drive.top_speed(),
+        ego_limits: drive.limits,
+        followers,
+    })
 }
 
 /// When a route follower's centre first passes `s` (bisection: the centre never moves back).

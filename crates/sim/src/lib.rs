@@ -38,7 +38,9 @@ mod episode;
 pub mod lidar;
 pub mod motion;
 pub mod outline;
+mod record;
 pub mod road;
 pub mod world;
 
-pub use episode::{Actor, ClosedLoop, ClosedLoopRun, Episode, Record};
+pub use episode::{Actor, ClosedLoop, ClosedLoopRun, Episode};
+pub use record::Record;

@@ -6,7 +6,7 @@
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use egolab_scenario::ScenarioFile;
-use egolab_study::correlation::{StudyOptions, default_configurations, study};
+use egolab_study::correlation::{StudyInput, StudyOptions, default_configurations, study};
 use std::hint::black_box;
 use std::path::Path;
 
@@ -16,7 +16,7 @@ fn bench(c: &mut Criterion) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper-study.toml");
     let file = ScenarioFile::load(&path).unwrap();
     let configurations = default_configurations();
-    let files = [(&file, "")];
+    let files = [StudyInput::from(&file)];
     let options = StudyOptions {
         episodes: Some(EPISODES),
         seed: None,

@@ -7,19 +7,10 @@
 //! aggregated lidar points, as in the paper (the scenario sets `boundary = "points"`).
 
 use crate::correlation::{Configuration, StudyOptions, shape_name, study};
-use crate::run::RunError;
+use crate::error::RunError;
+use crate::paper::TABLE2;
 use egolab_scenario::{BUCKETS, ScenarioFile, ShapeKind};
 use std::fmt::Write;
-
-/// Table 2 of the paper: (preset, shape, mSDE per bucket in metres).
-pub const PAPER: [(&str, ShapeKind, [f64; 4]); 6] = [
-    ("pvrcnn-like", ShapeKind::Box, [0.107, 0.108, 0.140, 0.207]),
-    ("pvrcnn-like", ShapeKind::Cvc, [0.090, 0.087, 0.155, 0.266]),
-    ("pvrcnn-like", ShapeKind::Starpoly, [0.063, 0.064, 0.086, 0.152]),
-    ("gt-box", ShapeKind::Box, [0.059, 0.070, 0.094, 0.132]),
-    ("gt-box", ShapeKind::Cvc, [0.083, 0.076, 0.142, 0.235]),
-    ("gt-box", ShapeKind::Starpoly, [0.046, 0.053, 0.068, 0.105]),
-];
 
 /// How far a cell may be from the paper's value, relative (issue 5: 25%).
 pub const TOLERANCE: f64 = 0.25;
@@ -42,18 +33,27 @@ pub struct Row {
 /// The study's result.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Calibration {
-    /// The six rows, in [`PAPER`]'s order.
+    /// The six rows, in [`TABLE2`]'s order.
     pub rows: Vec<Row>,
-    /// Each check with whether it holds.
-    pub checks: Vec<(String, bool)>,
+    /// Each check, in the report's order.
+    pub checks: Vec<Check>,
 }
 
-/// Run `file` with each row of [`PAPER`] (its preset and shape) as a configuration of the
+/// One of the calibration's checks.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Check {
+    /// What it checks: `pvrcnn-like box [0, 5) m: within 25% of 0.107`.
+    pub what: String,
+    /// Whether it holds.
+    pub holds: bool,
+}
+
+/// Run `file` with each row of [`TABLE2`] (its preset and shape) as a configuration of the
 /// correlation study, which simulates each episode once for all of them.
 pub fn calibrate(file: &ScenarioFile, episodes: Option<u64>) -> Result<Calibration, RunError> {
-    let configurations: Vec<Configuration> = PAPER
+    let configurations: Vec<Configuration> = TABLE2
         .iter()
-        .map(|(preset, shape, _)| Configuration { preset: (*preset).to_owned(), shape: *shape })
+        .map(|row| Configuration { preset: row.preset.to_owned(), shape: row.shape })
         .collect();
     let options = StudyOptions {
         episodes,
@@ -63,15 +63,15 @@ pub fn calibrate(file: &ScenarioFile, episodes: Option<u64>) -> Result<Calibrati
         progress: None,
         closed_loop: false,
     };
-    let study = study(&[(file, "")], options)?;
-    let rows: Vec<Row> = PAPER
+    let study = study(&[file.into()], options)?;
+    let rows: Vec<Row> = TABLE2
         .iter()
         .zip(&study.results)
-        .map(|((preset, shape, paper), result)| Row {
-            preset,
-            shape: *shape,
+        .map(|(paper, result)| Row {
+            preset: paper.preset,
+            shape: paper.shape,
             ours: result.buckets.map(|(sum, n)| ((n > 0).then(|| sum / n as f64), n as usize)),
-            paper: *paper,
+            paper: paper.msde,
             cvc: (result.counts.cvc, result.counts.cvc_fallbacks),
         })
         .collect();
@@ -79,20 +79,19 @@ pub fn calibrate(file: &ScenarioFile, episodes: Option<u64>) -> Result<Calibrati
     Ok(Calibration { rows, checks })
 }
 
-fn checks(rows: &[Row]) -> Vec<(String, bool)> {
+fn checks(rows: &[Row]) -> Vec<Check> {
     let mut checks = Vec::new();
     for row in rows {
         for (bucket, ((ours, _), paper)) in row.ours.iter().zip(row.paper).enumerate() {
-            let ok = ours.is_some_and(|v| (v - paper).abs() <= TOLERANCE * paper);
-            checks.push((
-                format!(
+            checks.push(Check {
+                what: format!(
                     "{} {} {}: within 25% of {paper}",
                     row.preset,
                     shape_name(row.shape),
                     bucket_name(bucket)
                 ),
-                ok,
-            ));
+                holds: ours.is_some_and(|v| (v - paper).abs() <= TOLERANCE * paper),
+            });
         }
     }
     let value = |preset: &str, shape: ShapeKind, bucket: usize| {
@@ -105,16 +104,16 @@ fn checks(rows: &[Row]) -> Vec<(String, bool)> {
             value("pvrcnn-like", ShapeKind::Cvc, bucket),
         );
         let b = bucket_name(bucket);
-        checks.push((
-            format!("StarPoly < box in {b}"),
-            matches!((star, bbox), (Some(s), Some(x)) if s < x),
-        ));
+        checks.push(Check {
+            what: format!("StarPoly < box in {b}"),
+            holds: matches!((star, bbox), (Some(s), Some(x)) if s < x),
+        });
         let (want, ok) = if bucket < 2 {
             ("CVC < box", matches!((cvc, bbox), (Some(c), Some(x)) if c < x))
         } else {
             ("CVC > box", matches!((cvc, bbox), (Some(c), Some(x)) if c > x))
         };
-        checks.push((format!("{want} in {b}"), ok));
+        checks.push(Check { what: format!("{want} in {b}"), holds: ok });
     }
     checks
 }
@@ -127,7 +126,7 @@ fn bucket_name(bucket: usize) -> String {
 impl Calibration {
     /// Whether every check holds.
     pub fn passed(&self) -> bool {
-        self.checks.iter().all(|(_, ok)| *ok)
+        self.checks.iter().all(|c| c.holds)
     }
 
     /// The report, Markdown, fixed precision.
@@ -167,13 +166,13 @@ impl Calibration {
             );
         }
         let _ = writeln!(s, "\n## Checks\n");
-        for (check, ok) in &self.checks {
-            let _ = writeln!(s, "- [{}] {check}", if *ok { "x" } else { " " });
+        for check in &self.checks {
+            let _ = writeln!(s, "- [{}] {}", if check.holds { "x" } else { " " }, check.what);
         }
         let _ = writeln!(
             s,
             "\n{} of {} checks hold.",
-            self.checks.iter().filter(|c| c.1).count(),
+            self.checks.iter().filter(|c| c.holds).count(),
             self.checks.len()
         );
         s

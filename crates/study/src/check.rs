@@ -24,9 +24,10 @@
 //!   fewer than 3 is not worth a bound, but `min_cases` is the user's to set.
 
 use crate::correlation::{
-    Against, Configuration, Curve, Interval, StudyOptions, bootstrap, bootstrap_seed, points, study,
+    Against, Configuration, Curve, Interval, StudyOptions, SweepReports, bootstrap, bootstrap_seed,
+    points, study,
 };
-use crate::run::RunError;
+use crate::error::RunError;
 use egolab_metrics::Report;
 use egolab_scenario::{
     Coefficient, CollisionMetric, CompositionMetric, Expectation, Fig3Metric, Measure, Part,
@@ -141,7 +142,7 @@ pub fn check_file(
         progress,
         closed_loop: false,
     };
-    let study = study(&[(file, "")], options)?;
+    let study = study(&[file.into()], options)?;
     let seed = bootstrap_seed(&study);
     let scored: Vec<Scored<'_>> = study
         .results
@@ -149,12 +150,7 @@ pub fn check_file(
         .map(|r| Scored {
             report: r.evaluation.finish(),
             buckets: &r.buckets,
-            sweeps: r.sweeps.as_ref().map(|s| {
-                (
-                    s.delta.iter().map(|e| e.finish()).collect(),
-                    s.beta.iter().map(|e| e.finish()).collect(),
-                )
-            }),
+            sweeps: r.sweeps.as_ref().map(|s| s.finish()),
             curves: &r.curves,
             seed,
             fig3: Default::default(),
@@ -222,7 +218,7 @@ fn describe(e: &Expectation, subject: &Configuration) -> String {
 struct Scored<'a> {
     report: Report,
     buckets: &'a [(f64, u64); 4],
-    sweeps: Option<(Vec<Report>, Vec<Report>)>,
+    sweeps: Option<SweepReports>,
     curves: &'a [Curve],
     seed: u64,
     /// Fig. 3's [Pearson, Spearman] with their intervals and the times behind them, for
@@ -283,11 +279,11 @@ impl Scored<'_> {
                 ((count > 0).then(|| sum / count as f64), count)
             }
             Reading::Delta(delta) => {
-                let swept = self.sweeps.as_ref().and_then(|(d, _)| d.get(delta.index()));
+                let swept = self.sweeps.as_ref().and_then(|s| s.delta.get(delta.index()));
                 (swept.and_then(|r| r.sde_apd), swept.map_or(0, |r| r.n_ground_truth))
             }
             Reading::Beta { measure, beta } => {
-                let swept = self.sweeps.as_ref().and_then(|(_, b)| b.get(beta.index()));
+                let swept = self.sweeps.as_ref().and_then(|s| s.beta.get(beta.index()));
                 let value = swept.and_then(|r| match measure {
                     Measure::Sde => r.sde_apd,
                     Measure::Iou => r.iou_apd,
@@ -419,7 +415,10 @@ mod tests {
         let scored = Scored {
             report: empty(),
             buckets: &[(0.0, 0); 4],
-            sweeps: Some((vec![empty(); DELTAS.len()], vec![empty(); BETAS.len()])),
+            sweeps: Some(SweepReports {
+                delta: vec![empty(); DELTAS.len()],
+                beta: vec![empty(); BETAS.len()],
+            }),
             curves: &[],
             seed: 0,
             fig3: Default::default(),

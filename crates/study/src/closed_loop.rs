@@ -9,8 +9,8 @@
 //!   reports one, else the box), from the same frame and the same noise stream as the frames
 //!   scored afterwards, so closed-loop metrics and outcomes describe the same detections.
 
+use crate::error::RunError;
 use crate::frames::{Labeller, Labels, perceive_frame};
-use crate::run::RunError;
 use egolab_geom::Vec2;
 use egolab_metrics::DetectionShape;
 use egolab_perception::Counts;
@@ -99,7 +99,7 @@ pub(crate) fn closed_loop_outcomes(
     episode_idx: u64,
 ) -> Result<Outcomes, RunError> {
     scenario.mode = Mode::ClosedLoop;
-    let episode = crate::run::episode_of(file, &scenario, seed, episode_idx)?;
+    let episode = crate::plan::episode_of(file, &scenario, seed, episode_idx)?;
     let run = run_closed_loop(&scenario, &episode).expect("the mode is closed loop");
     Ok(episode_outcomes(&scenario, &episode, &run))
 }

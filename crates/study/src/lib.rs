@@ -36,7 +36,12 @@ pub mod calibration;
 pub mod check;
 pub mod closed_loop;
 pub mod correlation;
+mod error;
 pub mod frames;
+pub mod paper;
+mod plan;
 mod run;
 
-pub use run::{Collision, RunError, RunOptions, RunOutput, check, run};
+pub use error::RunError;
+pub use plan::check;
+pub use run::{Collision, RunOptions, RunOutput, run};

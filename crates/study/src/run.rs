@@ -1,46 +1,16 @@
 //! A run: every episode of a scenario simulated (in parallel, results in episode order),
 //! turned into frames and scored.
 
+use crate::error::RunError;
 use crate::frames::{episode_frames, frame_steps};
-use egolab_metrics::{Config, Evaluation, Frame, PairResult, Report};
+use crate::plan::{plan, with_detector};
+use egolab_frames::NamedPair;
+use egolab_metrics::{Config, Evaluation, Frame, Report};
 use egolab_perception::Counts;
-use egolab_record::{RecordError, Recording};
-use egolab_scenario::{
-    Detector, Draw, FieldProblem, PerceptionModel, Preset, Scenario, ScenarioError, ScenarioFile,
-};
-use egolab_sim::Episode;
+use egolab_record::Recording;
+use egolab_scenario::{Detector, ScenarioFile};
 use egolab_sim::closed_loop::Outcomes;
 use rayon::prelude::*;
-
-/// Why a run failed.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum RunError {
-    /// The scenario is invalid (located in the file).
-    #[error(transparent)]
-    Scenario(#[from] ScenarioError),
-    /// The recording could not be written.
-    #[error("recording the episode")]
-    Record(#[source] RecordError),
-    /// A study was asked of a closed-loop scenario: a study perceives each simulated episode
-    /// with every configuration, which only open loop allows.
-    #[error(
-        "{scenario}: the study runs scenarios open loop (one simulation perceived by every \
-         configuration); this one is `mode = \"closed-loop\"`: run it with `egolab run`"
-    )]
-    ClosedLoopStudy {
-        /// The scenario file.
-        scenario: String,
-    },
-    /// `--record-episode` names an episode the run does not have.
-    #[error("cannot record episode {wanted}: the run has {episodes} (numbered from 0)")]
-    NoSuchEpisode {
-        /// The episode asked for.
-        wanted: u64,
-        /// How many there are.
-        episodes: u64,
-    },
-}
 
 /// Overrides of the file's own episode count and seed.
 #[derive(Clone, Copy, Debug, Default)]
@@ -82,7 +52,7 @@ pub struct RunOutput {
     /// The metrics of all frames (default configuration).
     pub report: Report,
     /// The per-pair results with their frame and ground-truth ids.
-    pub pairs: Vec<(String, String, PairResult)>,
+    pub pairs: Vec<NamedPair>,
     /// The metric configuration used.
     pub config: Config,
     /// The MCAP bytes of the episode `RunOptions::record` named.
@@ -93,64 +63,9 @@ pub struct RunOutput {
     pub outcomes: Vec<Outcomes>,
     /// The road users' ids, ego first (what an outcome's user index names).
     pub actor_ids: Vec<String>,
-}
-
-/// Check `file` as far as can be without stepping a world: every episode resolved and planned
-/// (routes built, stops and lane changes solved), with the file's seed and episode count.
-pub fn check(file: &ScenarioFile) -> Result<(), ScenarioError> {
-    (0..file.episodes())
-        .into_par_iter()
-        .try_for_each(|episode_idx| plan(file, file.seed(), episode_idx).map(|_| ()))
-}
-
-/// Episode `episode_idx` of `file`, resolved and planned.
-pub(crate) fn plan(
-    file: &ScenarioFile,
-    seed: u64,
-    episode_idx: u64,
-) -> Result<(Scenario, Episode), ScenarioError> {
-    let scenario = file.resolve(Draw::Episode { seed, episode: episode_idx })?;
-    let episode = episode_of(file, &scenario, seed, episode_idx)?;
-    Ok((scenario, episode))
-}
-
-/// Episode `episode_idx` of `scenario` (resolved from `file`) planned, problems located in
-/// `file`.
-pub(crate) fn episode_of(
-    file: &ScenarioFile,
-    scenario: &Scenario,
-    seed: u64,
-    episode_idx: u64,
-) -> Result<Episode, ScenarioError> {
-    Episode::new(scenario, seed, episode_idx).map_err(|problems| {
-        ScenarioError::Invalid(
-            file.source().problems_at(
-                problems
-                    .into_iter()
-                    .map(|p| FieldProblem {
-                        message: format!("episode {episode_idx}: {}", p.message),
-                        ..p
-                    })
-                    .collect(),
-            ),
-        )
-    })
-}
-
-/// `scenario` (episode `episode_idx`) perceived by `detector` instead of its own model, the
-/// preset's sweeps drawn for that episode. Perception is not part of the simulated world, so
-/// one planned episode serves every detector.
-pub(crate) fn with_detector(
-    scenario: &Scenario,
-    detector: &Detector,
-    preset: &Preset,
-    seed: u64,
-    episode_idx: u64,
-) -> Result<Scenario, ScenarioError> {
-    let mut scenario = scenario.clone();
-    scenario.detector_params = Some(preset.params(Draw::Episode { seed, episode: episode_idx })?);
-    scenario.perception.model = PerceptionModel::Detector(detector.clone());
-    Ok(scenario)
+    /// Where the detector preset was read ([`egolab_scenario::Preset::origin`]: its file, or `built-in preset
+    /// NAME`); `None` when perception is the ground truth.
+    pub preset: Option<String>,
 }
 
 /// Run `file`. Problems only the simulator can see (a stop that cannot be made, a route that
@@ -229,11 +144,11 @@ pub fn run(file: &ScenarioFile, options: RunOptions<'_>) -> Result<RunOutput, Ru
         recording = recording.or(episode_recording);
         for frame in &episode_frames {
             for result in evaluation.add_frame(frame) {
-                pairs.push((
-                    frame.id().to_owned(),
-                    frame.ground_truth()[result.gt_idx].id.clone(),
+                pairs.push(NamedPair {
+                    frame: frame.id().to_owned(),
+                    gt: frame.ground_truth()[result.gt_idx].id.clone(),
                     result,
-                ));
+                });
             }
         }
         frames.extend(episode_frames);
@@ -252,5 +167,6 @@ pub fn run(file: &ScenarioFile, options: RunOptions<'_>) -> Result<RunOutput, Ru
         perception,
         outcomes: all_outcomes,
         actor_ids,
+        preset: preset.as_ref().or(file.preset()).map(|p| p.origin().to_owned()),
     })
 }

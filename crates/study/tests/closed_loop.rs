@@ -111,7 +111,7 @@ mod study {
     fn the_closed_loop_study_drives_each_configuration_as_a_closed_loop_run_does() {
         let file = fig1();
         let configurations = configurations();
-        let done = study(&[(&file, "")], options(&configurations, true)).unwrap();
+        let done = study(&[(&file).into()], options(&configurations, true)).unwrap();
         let closed = done.closed_loop.as_ref().unwrap();
         // The file's own model is gt-box boxes: the study's first configuration, run in
         // closed loop, is `egolab run` of the file; the reference is perfect perception.
@@ -122,7 +122,8 @@ mod study {
         // Its tables: a row per configuration and the reference; 4 metrics x 7 outcomes;
         // 7 outcomes x 2 correlations.
         let tables = Tables::of(&done);
-        let rows = |name: &str| tables.tables.iter().find(|t| t.name == name).unwrap().rows.len();
+        let rows =
+            |name: &str| tables.tables.all().iter().find(|t| t.name == name).unwrap().rows.len();
         assert_eq!(rows("closed_loop"), 3);
         assert_eq!(rows("closed_loop_ranks"), 28);
         assert_eq!(rows("closed_loop_sde_vs_iou"), 14);
@@ -134,7 +135,7 @@ mod study {
     #[test]
     fn an_open_loop_study_refuses_a_closed_loop_file() {
         let configurations = configurations();
-        let refused = study(&[(&fig1(), "")], options(&configurations, false));
+        let refused = study(&[(&fig1()).into()], options(&configurations, false));
         assert!(matches!(refused, Err(RunError::ClosedLoopStudy { .. })), "{refused:?}");
     }
 
@@ -144,7 +145,7 @@ mod study {
         let bytes = |threads: usize| {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
             pool.install(|| {
-                let done = study(&[(&fig1(), "")], options(&configurations, true)).unwrap();
+                let done = study(&[(&fig1()).into()], options(&configurations, true)).unwrap();
                 let files = render(&done, &Tables::of(&done)).unwrap();
                 files.into_iter().find(|f| f.name == "results.json").unwrap().bytes
             })

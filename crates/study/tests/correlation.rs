@@ -4,7 +4,7 @@
 
 use egolab_metrics::Report;
 use egolab_scenario::{Detector, ScenarioFile, ShapeKind};
-use egolab_study::correlation::{Configuration, StudyOptions, Tables, render, study};
+use egolab_study::correlation::{Configuration, StudyInput, StudyOptions, Tables, render, study};
 use egolab_study::{RunOptions, run};
 use std::path::Path;
 
@@ -47,7 +47,8 @@ fn same(a: Option<f64>, b: Option<f64>) -> bool {
 fn each_configuration_scores_as_a_plain_run_with_that_detector() {
     let file = file();
     let configurations = configurations();
-    let s = study(&[(&file, "hash")], options(&configurations)).unwrap();
+    let s = study(&[StudyInput { file: &file, sha256: Some("hash") }], options(&configurations))
+        .unwrap();
     let tables = Tables::of(&s);
     for (idx, c) in configurations.iter().enumerate() {
         let detector = Detector { preset: c.preset.clone(), shape: c.shape, cvc_padding: 0.0 };
@@ -69,8 +70,8 @@ fn each_configuration_scores_as_a_plain_run_with_that_detector() {
         let frames: std::collections::BTreeMap<&str, _> =
             out.frames.iter().map(|f| (f.id(), f)).collect();
         let mut sums = [(0.0, 0u64); 4];
-        for (frame, _, pair) in &out.pairs {
-            let frame = frames[frame.as_str()];
+        for named in &out.pairs {
+            let (frame, pair) = (frames[named.frame.as_str()], &named.result);
             let d = (frame.ground_truth()[pair.gt_idx].bbox.center()
                 - frame.ego().poses[0].pose.position)
                 .length();
@@ -109,7 +110,8 @@ fn each_configuration_scores_as_a_plain_run_with_that_detector() {
         assert!(same(a.summary.msde, b.summary.msde));
     }
     // The sweep at delta = 0.2, beta = 3 is the default SDE-APD at t = 0.
-    let (delta, beta) = tables.sweeps[0].as_ref().unwrap();
+    let swept = tables.sweeps[0].as_ref().unwrap();
+    let (delta, beta) = (&swept.delta, &swept.beta);
     assert!(same(delta[1].sde_apd, tables.reports[0].sde_apd));
     assert!(same(beta[3].sde_apd, tables.reports[0].sde_apd));
     assert!(same(beta[0].sde_apd, tables.reports[0].sde_ap), "beta = 0 is SDE-AP");
@@ -122,7 +124,10 @@ fn the_report_is_the_same_bytes_on_one_thread_and_two() {
     let configurations = configurations();
     let files = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        let s = pool.install(|| study(&[(&file, "hash")], options(&configurations)).unwrap());
+        let s = pool.install(|| {
+            study(&[StudyInput { file: &file, sha256: Some("hash") }], options(&configurations))
+                .unwrap()
+        });
         render(&s, &Tables::of(&s)).unwrap()
     };
     let (one, two) = (files(1), files(2));

@@ -22,9 +22,10 @@
 
 use super::Study;
 use super::stats::{Interval, RESAMPLES};
-use super::tables::{Cell, Table};
+use super::tables::{Cell, ClosedLoopTables, Table};
 use crate::closed_loop::closed_loop_outcomes;
-use crate::run::{RunError, with_detector};
+use crate::error::RunError;
+use crate::plan::with_detector;
 use egolab_metrics::Report;
 use egolab_metrics::stats::{kendall, spearman};
 use egolab_scenario::{Detector, PerceptionModel, Preset, Scenario, ScenarioFile, draw};
@@ -232,7 +233,7 @@ pub(crate) fn tables(
     reports: &[Report],
     outcomes: &ClosedLoopOutcomes,
     seed: u64,
-) -> Vec<Table> {
+) -> ClosedLoopTables {
     let metric_fns = metrics();
     let row = |name: String, episodes: &[Outcomes], report: Option<&Report>| {
         let ones = vec![1; episodes.len()];
@@ -317,7 +318,7 @@ pub(crate) fn tables(
         columns: vec!["outcome", "correlation", "difference", "low", "high", "verdict"],
         rows: versus_rows,
     };
-    vec![by_configuration, ranks, versus]
+    ClosedLoopTables { by_configuration, ranks, sde_vs_iou: versus }
 }
 
 #[cfg(test)]

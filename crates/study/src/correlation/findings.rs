@@ -25,9 +25,19 @@ fn f3(v: Option<f64>) -> String {
 /// The findings, one Markdown bullet each.
 pub fn findings(study: &Study, tables: &Tables) -> Vec<String> {
     let mut out = Vec::new();
-    let primary = study.configurations[0].name();
+    table1(study, tables, &mut out);
+    fig3(study, tables, &mut out);
+    correlations(tables, &mut out);
+    starpoly_ahead(study, tables, &mut out);
+    table2_orderings(study, &mut out);
+    rankings(study, tables, &mut out);
+    out
+}
 
-    // Table 1.
+/// Table 1: IoU cannot tell TP from FP/FN collision cases apart, SDE can; with IoU against
+/// the true outlines and, when scored, against the boxes.
+fn table1(study: &Study, tables: &Tables, out: &mut Vec<String>) {
+    let primary = study.configurations[0].name();
     for (what, report) in
         [("true outlines", Some(&tables.reports[0])), ("boxes", tables.box_report.as_ref())]
     {
@@ -51,8 +61,11 @@ pub fn findings(study: &Study, tables: &Tables) -> Vec<String> {
             verdict(close && higher),
         ));
     }
+}
 
-    // Fig. 3.
+/// Fig. 3: CDA falls over t, mIoU stays flat, mSDE@t rises.
+fn fig3(study: &Study, tables: &Tables, out: &mut Vec<String>) {
+    let primary = study.configurations[0].name();
     let t: Vec<f64> = tables.curve.iter().map(|p| p.t_s).collect();
     let series = |f: &dyn Fn(&super::tables::CurvePoint) -> Option<f64>| -> Vec<(f64, f64)> {
         tables.curve.iter().filter_map(|p| f(p).map(|v| (p.t_s, v))).collect()
@@ -93,6 +106,10 @@ pub fn findings(study: &Study, tables: &Tables) -> Vec<String> {
             "Fig. 3: fewer than three times with collision cases; no trend to read.".to_owned(),
         );
     }
+}
+
+/// Fig. 3's correlations with CDA, and whether their intervals exclude 0.
+fn correlations(tables: &Tables, out: &mut Vec<String>) {
     for (what, [pearson, spearman]) in &tables.correlations {
         let excludes_zero =
             matches!((pearson.low, pearson.high), (Some(lo), Some(hi)) if hi < 0.0 || lo > 0.0);
@@ -107,8 +124,10 @@ pub fn findings(study: &Study, tables: &Tables) -> Vec<String> {
             if excludes_zero { "excludes" } else { "includes" },
         ));
     }
+}
 
-    // Fig. 7-8: StarPoly ahead of box and CVC on SDE-APD at every t.
+/// Fig. 7-8: StarPoly ahead of box and CVC on SDE-APD at every t, per preset.
+fn starpoly_ahead(study: &Study, tables: &Tables, out: &mut Vec<String>) {
     for preset in PRESETS {
         let idx = |shape: ShapeKind| {
             study.configurations.iter().position(|c| c.preset == preset && c.shape == shape)
@@ -138,8 +157,10 @@ pub fn findings(study: &Study, tables: &Tables) -> Vec<String> {
             verdict(compared > 0 && ahead == compared),
         ));
     }
+}
 
-    // Table 2 orderings for the primary preset.
+/// Table 2's orderings of the shapes by mSDE, for the primary preset.
+fn table2_orderings(study: &Study, out: &mut Vec<String>) {
     let preset = &study.configurations[0].preset;
     let msde = |shape: ShapeKind, bucket: usize| {
         study.configurations.iter().position(|c| &c.preset == preset && c.shape == shape).and_then(
@@ -181,8 +202,10 @@ pub fn findings(study: &Study, tables: &Tables) -> Vec<String> {
             },
         ));
     }
+}
 
-    // Detector rankings, box representation.
+/// The detectors (box representations) ranked by SDE-APD and by IoU-AP.
+fn rankings(study: &Study, tables: &Tables, out: &mut Vec<String>) {
     let boxes: Vec<usize> = study
         .configurations
         .iter()
@@ -211,5 +234,4 @@ pub fn findings(study: &Study, tables: &Tables) -> Vec<String> {
             if by_sde == by_iou { "the same order" } else { "the orders differ" },
         ));
     }
-    out
 }

@@ -22,11 +22,12 @@ mod stats;
 mod tables;
 
 pub use closed::ClosedLoopOutcomes;
-pub use report::{ReportFile, render};
+pub use report::{ReportError, ReportFile, render};
 pub use stats::{Against, CollisionSums, Curve, Interval, bootstrap, points};
-pub use tables::{Tables, bootstrap_seed};
+pub use tables::{ClosedLoopTables, ReportTables, Tables, bootstrap_seed};
 
-use crate::run::{RunError, plan, with_detector};
+use crate::error::RunError;
+use crate::plan::{plan, with_detector};
 pub use egolab_metrics::TimeKey;
 use egolab_metrics::{Config, Evaluation};
 use egolab_perception::Counts;
@@ -108,12 +109,21 @@ pub struct Provenance {
     pub path: String,
     /// The scenario's name.
     pub name: String,
-    /// SHA-256 of the file's bytes, lowercase hex.
-    pub sha256: String,
+    /// SHA-256 of the file's bytes, lowercase hex, when they were read from a file.
+    pub sha256: Option<String>,
     /// The seed used.
     pub seed: u64,
     /// Episodes run.
     pub episodes: u64,
+}
+
+/// Where a study read a detector preset (provenance in `results.json`).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct PresetOrigin {
+    /// The name the configuration gives.
+    pub name: String,
+    /// [`Preset::origin`]: its file, or `built-in preset NAME`.
+    pub origin: String,
 }
 
 /// One per-pair, per-time record (`records.csv`).
@@ -195,6 +205,25 @@ pub struct Sweeps {
     pub beta: Vec<Evaluation>,
 }
 
+/// The sweeps' reports of one configuration, row by row.
+#[derive(Clone, Debug)]
+pub struct SweepReports {
+    /// One per [`DELTAS`] value.
+    pub delta: Vec<egolab_metrics::Report>,
+    /// One per [`BETAS`] value.
+    pub beta: Vec<egolab_metrics::Report>,
+}
+
+impl Sweeps {
+    /// Every row's report.
+    pub fn finish(&self) -> SweepReports {
+        SweepReports {
+            delta: self.delta.iter().map(Evaluation::finish).collect(),
+            beta: self.beta.iter().map(Evaluation::finish).collect(),
+        }
+    }
+}
+
 /// One configuration's results over every episode, merged in episode order.
 #[derive(Clone, Debug)]
 pub struct ConfigResult {
@@ -224,6 +253,9 @@ pub struct ConfigResult {
 pub struct Study {
     /// The scenarios, in the order given.
     pub scenarios: Vec<Provenance>,
+    /// Where each preset was read, in the order first read (a name twice when scenario files
+    /// in different folders read it from different files).
+    pub presets: Vec<PresetOrigin>,
     /// The configurations; the first is the primary one.
     pub configurations: Vec<Configuration>,
     /// One per configuration, in the same order.
@@ -241,18 +273,32 @@ impl Study {
     }
 }
 
-/// Run the study of `files`, each with the SHA-256 of its bytes (for the provenance).
-pub fn study(
-    files: &[(&ScenarioFile, &str)],
-    options: StudyOptions<'_>,
-) -> Result<Study, RunError> {
+/// One scenario file of a study, with the SHA-256 of its bytes when they were read from a
+/// file (for the provenance).
+#[derive(Clone, Copy, Debug)]
+pub struct StudyInput<'a> {
+    /// The file, read.
+    pub file: &'a ScenarioFile,
+    /// SHA-256 of its bytes, lowercase hex.
+    pub sha256: Option<&'a str>,
+}
+
+impl<'a> From<&'a ScenarioFile> for StudyInput<'a> {
+    /// A file without a hash: a check's or a calibration's, which write no provenance.
+    fn from(file: &'a ScenarioFile) -> StudyInput<'a> {
+        StudyInput { file, sha256: None }
+    }
+}
+
+/// Run the study of `inputs`.
+pub fn study(inputs: &[StudyInput<'_>], options: StudyOptions<'_>) -> Result<Study, RunError> {
     let configurations = options.configurations;
     assert!(!configurations.is_empty(), "a study needs a configuration");
-    if let Some((file, _)) = files
+    if let Some(input) = inputs
         .iter()
-        .find(|(f, _)| !options.closed_loop && f.mode() == egolab_scenario::Mode::ClosedLoop)
+        .find(|i| !options.closed_loop && i.file.mode() == egolab_scenario::Mode::ClosedLoop)
     {
-        return Err(RunError::ClosedLoopStudy { scenario: file.source().name().to_owned() });
+        return Err(RunError::ClosedLoopStudy { scenario: input.file.source().name().to_owned() });
     }
     let mut results: Vec<ConfigResult> = configurations
         .iter()
@@ -265,7 +311,8 @@ pub fn study(
         reference: Vec::new(),
         per_configuration: vec![Vec::new(); configurations.len()],
     });
-    for &(file, sha256) in files {
+    let mut presets_read: Vec<PresetOrigin> = Vec::new();
+    for &StudyInput { file, sha256 } in inputs {
         let seed = options.seed.unwrap_or(file.seed());
         let episodes = options.episodes.unwrap_or(file.episodes());
         // Each preset is read once per file (presets live beside their scenario).
@@ -277,6 +324,13 @@ pub fn study(
                 file.read_preset(&c.preset).map(|preset| (detector, preset))
             })
             .collect::<Result<_, _>>()?;
+        for ((detector, preset), _) in presets.iter().zip(configurations) {
+            let origin =
+                PresetOrigin { name: detector.preset.clone(), origin: preset.origin().to_owned() };
+            if !presets_read.contains(&origin) {
+                presets_read.push(origin);
+            }
+        }
         let per_episode: Vec<(EpisodeResult, Option<closed::EpisodeOutcomes>)> = (0..episodes)
             .into_par_iter()
             .map(|episode_idx| -> Result<_, RunError> {
@@ -323,7 +377,7 @@ pub fn study(
         scenarios.push(Provenance {
             path: file.source().name().to_owned(),
             name: file.name(),
-            sha256: sha256.to_owned(),
+            sha256: sha256.map(str::to_owned),
             seed,
             episodes,
         });
@@ -331,6 +385,7 @@ pub fn study(
     }
     Ok(Study {
         scenarios,
+        presets: presets_read,
         configurations: configurations.to_vec(),
         results,
         episodes: total,

@@ -2,6 +2,7 @@
 //! embedded DejaVu Sans so that no system font is needed and the pixels are the same on every
 //! machine.
 
+use super::report::ReportError;
 use super::tables::Tables;
 use super::{BETAS, DELTAS, Histogram, PRESETS, Study, shape_name};
 use egolab_scenario::BUCKETS;
@@ -32,7 +33,8 @@ const COLOURS: [RGBColor; 6] = [
     RGBColor(140, 86, 75),
 ];
 
-type Result<T> = std::result::Result<T, String>;
+/// A drawing error of plotters, whose type depends on the backend, as its message.
+type Drawn<T> = std::result::Result<T, String>;
 
 fn register_font() {
     static ONCE: Once = Once::new();
@@ -61,7 +63,7 @@ struct Panel {
     bars: Vec<(f64, f64, f64)>,
 }
 
-fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel) -> Result<()>
+fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel) -> Drawn<()>
 where
     DB::ErrorType: 'static,
 {
@@ -145,17 +147,18 @@ fn render(
     caption: String,
     grid: (usize, usize),
     panels: &[Panel],
-) -> Result<Figure> {
+) -> Result<Figure, ReportError> {
     register_font();
+    let drawing = |message: String| ReportError::Draw { figure: name, message };
     let size = (grid.1 as u32 * 480, grid.0 as u32 * 360);
     let mut pixels = vec![0u8; (size.0 * size.1 * 3) as usize];
     {
         let root = BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        root.fill(&WHITE).map_err(|e| drawing(e.to_string()))?;
         for (area, panel) in root.split_evenly(grid).iter().zip(panels) {
-            draw_panel(area, panel)?;
+            draw_panel(area, panel).map_err(drawing)?;
         }
-        root.present().map_err(|e| e.to_string())?;
+        root.present().map_err(|e| drawing(e.to_string()))?;
     }
     let mut png = Vec::new();
     image::ImageEncoder::write_image(
@@ -165,15 +168,15 @@ fn render(
         size.1,
         image::ExtendedColorType::Rgb8,
     )
-    .map_err(|e| e.to_string())?;
+    .map_err(|source| ReportError::Png { figure: name, source })?;
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        root.fill(&WHITE).map_err(|e| drawing(e.to_string()))?;
         for (area, panel) in root.split_evenly(grid).iter().zip(panels) {
-            draw_panel(area, panel)?;
+            draw_panel(area, panel).map_err(drawing)?;
         }
-        root.present().map_err(|e| e.to_string())?;
+        root.present().map_err(|e| drawing(e.to_string()))?;
     }
     Ok(Figure { name, caption, png, svg })
 }
@@ -200,12 +203,33 @@ fn points(values: impl Iterator<Item = (f64, Option<f64>)>) -> Vec<(f64, f64)> {
 }
 
 /// Every figure of the report.
-pub fn figures(study: &Study, tables: &Tables) -> Result<Vec<Figure>> {
-    let primary = study.configurations[0].name();
+pub fn figures(study: &Study, tables: &Tables) -> Result<Vec<Figure>, ReportError> {
     let t_max = tables.curve.last().map_or(1.0, |p| p.t_s.max(1.0));
-    let mut out = Vec::new();
+    let mut out = vec![fig3(study, tables, t_max)?, fig6(study, tables)?];
+    out.extend(fig7(study, tables, t_max)?);
+    out.extend(sweeps(study, tables)?);
+    out.push(histogram(study)?);
+    Ok(out)
+}
 
-    // Fig. 3.
+/// The box representations' configurations, one per preset of [`PRESETS`] that has one: (its
+/// index, the preset).
+fn boxes_by_preset(study: &Study) -> Vec<(usize, &'static str)> {
+    PRESETS
+        .iter()
+        .filter_map(|p| {
+            study
+                .configurations
+                .iter()
+                .position(|c| c.preset == *p && c.shape == ShapeKind::Box)
+                .map(|i| (i, *p))
+        })
+        .collect()
+}
+
+/// Fig. 3: CDA, mIoU and mSDE@t of the primary configuration over t.
+fn fig3(study: &Study, tables: &Tables, t_max: f64) -> Result<Figure, ReportError> {
+    let primary = study.configurations[0].name();
     let cda = vec![Line {
         label: "CDA".into(),
         colour: 0,
@@ -237,33 +261,25 @@ pub fn figures(study: &Study, tables: &Tables) -> Result<Vec<Figure>> {
         lines,
         bars: vec![],
     };
-    out.push(render(
+    render(
         "fig3",
-        format!("Fig. 3 ({primary}): CDA(t), mIoU(t) and mSDE@t over the TP, FP and FN collision cases at each time t ahead."),
+        format!(
+            "Fig. 3 ({primary}): CDA(t), mIoU(t) and mSDE@t over the TP, FP and FN collision cases at each time t ahead."
+        ),
         (1, 3),
         &[
             panel("Collision detection accuracy", "CDA", cda, true),
             panel("Mean IoU of the cases", "mIoU", miou, false),
             panel("Mean SDE@t of the cases", "mSDE@t (m)", msde, true),
         ],
-    )?);
+    )
+}
 
-    // Fig. 6: AP by distance, box representation, per preset.
+/// Fig. 6: SDE-AP and IoU-AP by distance bucket of each preset's boxes.
+fn fig6(study: &Study, tables: &Tables) -> Result<Figure, ReportError> {
     let mids: Vec<f64> = BUCKETS.iter().map(|[lo, hi]| (lo + hi) / 2.0).collect();
-    let by_preset = |shape: ShapeKind| -> Vec<(usize, &str)> {
-        PRESETS
-            .iter()
-            .filter_map(|p| {
-                study
-                    .configurations
-                    .iter()
-                    .position(|c| c.preset == *p && c.shape == shape)
-                    .map(|i| (i, *p))
-            })
-            .collect()
-    };
     let ap_lines = |f: &dyn Fn(&egolab_metrics::BucketAp) -> Option<f64>| -> Vec<Line> {
-        by_preset(ShapeKind::Box)
+        boxes_by_preset(study)
             .into_iter()
             .enumerate()
             .map(|(k, (i, p))| Line {
@@ -284,7 +300,7 @@ pub fn figures(study: &Study, tables: &Tables) -> Result<Vec<Figure>> {
         lines,
         bars: vec![],
     };
-    out.push(render(
+    render(
         "fig6_ap_by_distance",
         "Fig. 6: SDE-AP and IoU-AP of each detector's boxes by distance bucket ([0, 5), [5, 10), [10, 20), [20, 40) m, plotted at their centres).".into(),
         (1, 2),
@@ -292,9 +308,11 @@ pub fn figures(study: &Study, tables: &Tables) -> Result<Vec<Figure>> {
             bucket_panel("SDE-AP by distance", "SDE-AP", ap_lines(&|b| b.sde_ap)),
             bucket_panel("IoU-AP by distance", "IoU-AP", ap_lines(&|b| b.iou_ap)),
         ],
-    )?);
+    )
+}
 
-    // Fig. 7-8: SDE-APD@t per representation, one panel per preset.
+/// Fig. 7-8: SDE-APD@t of each representation, a panel per preset (none without one).
+fn fig7(study: &Study, tables: &Tables, t_max: f64) -> Result<Option<Figure>, ReportError> {
     let mut panels = Vec::new();
     for preset in PRESETS {
         let lines: Vec<Line> = [ShapeKind::Box, ShapeKind::Cvc, ShapeKind::Starpoly]
@@ -325,29 +343,34 @@ pub fn figures(study: &Study, tables: &Tables) -> Result<Vec<Figure>> {
             bars: vec![],
         });
     }
-    if !panels.is_empty() {
-        let cols = panels.len().min(3);
-        let rows = panels.len().div_ceil(cols);
-        out.push(render(
-            "fig7_sde_apd_by_t",
-            "Fig. 7-8: SDE-APD@t of box, CVC and StarPoly for each detector preset.".into(),
-            (rows, cols),
-            &panels,
-        )?);
+    if panels.is_empty() {
+        return Ok(None);
     }
+    let cols = panels.len().min(3);
+    let rows = panels.len().div_ceil(cols);
+    render(
+        "fig7_sde_apd_by_t",
+        "Fig. 7-8: SDE-APD@t of box, CVC and StarPoly for each detector preset.".into(),
+        (rows, cols),
+        &panels,
+    )
+    .map(Some)
+}
 
-    // The supplement's sweeps.
+/// The supplement's sweeps: SDE-APD of each preset's boxes by delta and by beta (none without
+/// a box representation).
+fn sweeps(study: &Study, tables: &Tables) -> Result<Option<Figure>, ReportError> {
     let sweep_lines = |which: usize, xs: &[f64]| -> Vec<Line> {
-        by_preset(ShapeKind::Box)
+        boxes_by_preset(study)
             .into_iter()
             .enumerate()
             .filter_map(|(k, (i, p))| {
-                tables.sweeps[i].as_ref().map(|(delta, beta)| Line {
+                tables.sweeps[i].as_ref().map(|swept| Line {
                     label: p.to_owned(),
                     colour: k,
                     points: points(
                         xs.iter()
-                            .zip(if which == 0 { delta } else { beta })
+                            .zip(if which == 0 { &swept.delta } else { &swept.beta })
                             .map(|(x, r)| (*x, r.sde_apd)),
                     ),
                 })
@@ -355,8 +378,10 @@ pub fn figures(study: &Study, tables: &Tables) -> Result<Vec<Figure>> {
             .collect()
     };
     let (dl, bl) = (sweep_lines(0, &DELTAS), sweep_lines(1, &BETAS));
-    if !dl.is_empty() {
-        out.push(render(
+    if dl.is_empty() {
+        return Ok(None);
+    }
+    render(
             "fig_sweeps",
             "Supplement: SDE-APD of each detector's boxes against the SDE threshold delta (beta = 3) and the distance exponent beta (delta = 0.2 m); beta = 0 is SDE-AP.".into(),
             (1, 2),
@@ -364,10 +389,13 @@ pub fn figures(study: &Study, tables: &Tables) -> Result<Vec<Figure>> {
                 Panel { title: "SDE-APD by delta".into(), x_label: "delta (m)", y_label: "SDE-APD", x: (0.05, 0.35), y: lines_range(&dl, false), lines: dl, bars: vec![] },
                 Panel { title: "SDE-APD by beta".into(), x_label: "beta", y_label: "SDE-APD", x: (-0.2, 3.2), y: lines_range(&bl, false), lines: bl, bars: vec![] },
             ],
-        )?);
-    }
+        )
+    .map(Some)
+}
 
-    // The signed SDE histogram of the primary configuration.
+/// The signed SDE_lat and SDE_lon histogram of the primary configuration at t = 0.
+fn histogram(study: &Study) -> Result<Figure, ReportError> {
+    let primary = study.configurations[0].name();
     let edges = Histogram::edges();
     let h = &study.results[0].histogram;
     let total: u64 = h.lat.iter().sum::<u64>().max(1);
@@ -381,14 +409,32 @@ pub fn figures(study: &Study, tables: &Tables) -> Result<Vec<Figure>> {
     let (lat, lon) = (bars(&h.lat), bars(&h.lon));
     let top = lat.iter().chain(&lon).map(|b| b.2).fold(0.0, f64::max) * 1.1 + 1e-3;
     let x = (edges[0], *edges.last().expect("edges"));
-    out.push(render(
+    render(
         "fig_sde_histogram",
-        format!("Signed SDE_lat and SDE_lon at t = 0 ({primary}), share of pairs per {} m bin; positive: the prediction protrudes towards the ego's line; the end bins hold everything beyond.", Histogram::WIDTH),
+        format!(
+            "Signed SDE_lat and SDE_lon at t = 0 ({primary}), share of pairs per {} m bin; positive: the prediction protrudes towards the ego's line; the end bins hold everything beyond.",
+            Histogram::WIDTH
+        ),
         (1, 2),
         &[
-            Panel { title: "Signed SDE_lat".into(), x_label: "SDE_lat (m)", y_label: "share of pairs", x, y: (0.0, top), lines: vec![], bars: lat },
-            Panel { title: "Signed SDE_lon".into(), x_label: "SDE_lon (m)", y_label: "share of pairs", x, y: (0.0, top), lines: vec![], bars: lon },
+            Panel {
+                title: "Signed SDE_lat".into(),
+                x_label: "SDE_lat (m)",
+                y_label: "share of pairs",
+                x,
+                y: (0.0, top),
+                lines: vec![],
+                bars: lat,
+            },
+            Panel {
+                title: "Signed SDE_lon".into(),
+                x_label: "SDE_lon (m)",
+                y_label: "share of pairs",
+                x,
+                y: (0.0, top),
+                lines: vec![],
+                bars: lon,
+            },
         ],
-    )?);
-    Ok(out)
+    )
 }

@@ -7,7 +7,7 @@ use super::Study;
 use super::findings::findings;
 use super::plots::figures;
 use super::stats::RESAMPLES;
-use super::tables::{Cell, Table, Tables, bootstrap_seed};
+use super::tables::{Cell, ClosedLoopTables, Table, Tables, bootstrap_seed};
 use serde::Serialize;
 use serde_json::value::RawValue;
 use std::collections::BTreeMap;
@@ -25,9 +25,15 @@ pub struct ReportFile {
 struct ScenarioOut<'a> {
     path: &'a str,
     name: &'a str,
-    sha256: &'a str,
+    sha256: Option<&'a str>,
     seed: u64,
     episodes: u64,
+}
+
+#[derive(Serialize)]
+struct PresetOut<'a> {
+    name: &'a str,
+    from: &'a str,
 }
 
 #[derive(Serialize)]
@@ -43,6 +49,7 @@ struct ProvenanceOut<'a> {
     scenarios: Vec<ScenarioOut<'a>>,
     episodes: u64,
     configurations: Vec<String>,
+    presets: Vec<PresetOut<'a>>,
     primary: String,
     bootstrap: Bootstrap,
 }
@@ -59,8 +66,44 @@ struct Results<'a> {
 /// The format name of `results.json`.
 pub const RESULTS_FORMAT: &str = "egolab.study/1";
 
+/// Why the report of a study could not be made.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ReportError {
+    /// plotters could not draw a figure (its error, whose type depends on the backend, as
+    /// text).
+    #[error("drawing {figure}: {message}")]
+    Draw {
+        /// The figure's file stem.
+        figure: &'static str,
+        /// plotters' message.
+        message: String,
+    },
+    /// A figure could not be encoded as PNG.
+    #[error("encoding {figure} as PNG")]
+    Png {
+        /// The figure's file stem.
+        figure: &'static str,
+        /// The encoder's error.
+        #[source]
+        source: image::ImageError,
+    },
+    /// A configuration's `egolab.metrics/1` block of `results.json` could not be written.
+    #[error("writing the metrics of {configuration} into results.json")]
+    Metrics {
+        /// The configuration's name.
+        configuration: String,
+        /// The writer's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// `results.json` could not be written.
+    #[error("writing results.json")]
+    Json(#[source] serde_json::Error),
+}
+
 /// Every file of the report of `study`, in a fixed order; the same study gives the same bytes.
-pub fn render(study: &Study, tables: &Tables) -> Result<Vec<ReportFile>, String> {
+pub fn render(study: &Study, tables: &Tables) -> Result<Vec<ReportFile>, ReportError> {
     let findings = findings(study, tables);
     let figures = figures(study, tables)?;
     let mut files = Vec::new();
@@ -70,11 +113,12 @@ pub fn render(study: &Study, tables: &Tables) -> Result<Vec<ReportFile>, String>
     {
         let mut bytes = Vec::new();
         egolab_frames::write_metrics_json(&mut bytes, result.evaluation.config(), report, &[])
-            .map_err(|e| e.to_string())?;
-        let text = String::from_utf8(bytes).map_err(|e| e.to_string())?;
+            .map_err(|source| ReportError::Metrics { configuration: c.name(), source })?;
+        // serde_json writes UTF-8, and what it writes parses.
+        let text = String::from_utf8_lossy(&bytes);
         metrics.insert(
             c.name(),
-            RawValue::from_string(text.trim_end().to_owned()).map_err(|e| e.to_string())?,
+            RawValue::from_string(text.trim_end().to_owned()).map_err(ReportError::Json)?,
         );
     }
     let results = Results {
@@ -87,13 +131,18 @@ pub fn render(study: &Study, tables: &Tables) -> Result<Vec<ReportFile>, String>
                 .map(|s| ScenarioOut {
                     path: &s.path,
                     name: &s.name,
-                    sha256: &s.sha256,
+                    sha256: s.sha256.as_deref(),
                     seed: s.seed,
                     episodes: s.episodes,
                 })
                 .collect(),
             episodes: study.episodes,
             configurations: study.configurations.iter().map(|c| c.name()).collect(),
+            presets: study
+                .presets
+                .iter()
+                .map(|p| PresetOut { name: &p.name, from: &p.origin })
+                .collect(),
             primary: study.configurations[0].name(),
             bootstrap: Bootstrap {
                 resamples: RESAMPLES,
@@ -102,17 +151,17 @@ pub fn render(study: &Study, tables: &Tables) -> Result<Vec<ReportFile>, String>
             },
         },
         findings: &findings,
-        tables: tables.tables.iter().map(|t| (t.name, t)).collect(),
+        tables: tables.tables.all().into_iter().map(|t| (t.name, t)).collect(),
         metrics,
     };
-    let mut json = serde_json::to_vec_pretty(&results).map_err(|e| e.to_string())?;
+    let mut json = serde_json::to_vec_pretty(&results).map_err(ReportError::Json)?;
     json.push(b'\n');
     files.push(ReportFile {
         name: "report.md".into(),
         bytes: markdown(study, tables, &findings, &figures).into_bytes(),
     });
     files.push(ReportFile { name: "results.json".into(), bytes: json });
-    for table in &tables.tables {
+    for table in tables.tables.all() {
         files.push(ReportFile {
             name: format!("{}.csv", table.name),
             bytes: table.csv().into_bytes(),
@@ -191,7 +240,7 @@ fn markdown(
     let mut s = String::new();
     let primary = study.configurations[0].name();
     let _ = writeln!(s, "# The collision correlation study\n");
-    let files = tables.table("scenario_files");
+    let files = &tables.tables.scenario_files;
     let _ = writeln!(
         s,
         "{} episodes of {} scenario{} from {} file{} (below), each perceived by {} configurations (detector preset and shape) from the same simulated world and lidar scans. The primary configuration, whose collision cases Table 1 and Fig. 3 show, is **{primary}**. egolab {}; every number below is in `results.json` and in the CSV file named with each table. Bootstrap intervals: {RESAMPLES} resamples of the episodes, 95% percentile.\n",
@@ -227,40 +276,40 @@ fn markdown(
         s,
         "{primary}, cases pooled over t = 0 to the horizon, the paper's values (Waymo Open Dataset, PV-RCNN) beside ours; IoU against the true outline (our default) and against the annotated box (the paper's). `table1.csv`.\n"
     );
-    s.push_str(&md_table(tables.table("table1"), |_| true));
+    s.push_str(&md_table(&tables.tables.table1, |_| true));
     let _ = writeln!(s, "\n## Fig. 3: CDA, mIoU and mSDE@t against time\n");
     figure(&mut s, "fig3");
     let _ = writeln!(s, "Correlation with CDA across t (`fig3_correlations.csv`):\n");
-    s.push_str(&md_table(tables.table("fig3_correlations"), |_| true));
+    s.push_str(&md_table(&tables.tables.fig3_correlations, |_| true));
     let _ = writeln!(s, "\nThe curves (`fig3_curves.csv`):\n");
-    s.push_str(&md_table(tables.table("fig3_curves"), |_| true));
+    s.push_str(&md_table(&tables.tables.fig3_curves, |_| true));
     let _ = writeln!(s, "\n## Table 2: mSDE by distance\n");
     let _ = writeln!(
         s,
         "Mean SDE at t = 0 (m) of known pairs by the ground truth's distance from the ego; the paper's where it reports one (`table2.csv`).\n"
     );
-    s.push_str(&md_table(tables.table("table2"), |_| true));
+    s.push_str(&md_table(&tables.tables.table2, |_| true));
     let _ = writeln!(s, "\n## Tables 3-4: SDE-APD, IoU-APD and IoU-AP\n");
     let _ = writeln!(
         s,
         "At t = 0, every configuration (`ap.csv`; by distance in `ap_by_distance.csv`, by time in `ap_by_t.csv`).\n"
     );
-    s.push_str(&md_table(tables.table("ap"), |_| true));
+    s.push_str(&md_table(&tables.tables.ap, |_| true));
     let _ = writeln!(s, "\n## Fig. 6: SDE-AP and IoU-AP by distance\n");
     figure(&mut s, "fig6_ap_by_distance");
     let _ = writeln!(s, "## Fig. 7-8: SDE-APD@t by representation\n");
     figure(&mut s, "fig7_sde_apd_by_t");
     let _ = writeln!(s, "## Supplement: SDE-APD against delta and beta\n");
     figure(&mut s, "fig_sweeps");
-    s.push_str(&md_table(tables.table("sweep_delta"), |_| true));
+    s.push_str(&md_table(&tables.tables.sweep_delta, |_| true));
     s.push('\n');
-    s.push_str(&md_table(tables.table("sweep_beta"), |_| true));
+    s.push_str(&md_table(&tables.tables.sweep_beta, |_| true));
     let _ = writeln!(s, "\n## Supplement: lateral and longitudinal composition of SDE\n");
     let _ = writeln!(
         s,
         "|SDE_lat| and |SDE_lon| at t = 0 over known pairs; `lat_max_share`: the share of pairs where |SDE_lat| is the larger (ties apart). `composition.csv`.\n"
     );
-    s.push_str(&md_table(tables.table("composition"), |_| true));
+    s.push_str(&md_table(&tables.tables.composition, |_| true));
     let _ = writeln!(s, "\n## Supplement: signed SDE\n");
     figure(&mut s, "fig_sde_histogram");
     let _ = writeln!(s, "Every configuration's counts are in `sde_histogram.csv`.\n");
@@ -269,16 +318,16 @@ fn markdown(
         s,
         "CVC detections with fewer than 3 non-collinear points inside the box, reported as the box (`cvc_fallbacks.csv`).\n"
     );
-    s.push_str(&md_table(tables.table("cvc_fallbacks"), |_| true));
-    if study.closed_loop.is_some() {
-        closed_loop_section(&mut s, tables);
+    s.push_str(&md_table(&tables.tables.cvc_fallbacks, |_| true));
+    if let Some(closed) = &tables.tables.closed_loop {
+        closed_loop_section(&mut s, closed);
     }
     s
 }
 
 /// The closed-loop section: outcomes by configuration, the rank agreements, SDE-APD against
 /// IoU-AP.
-fn closed_loop_section(s: &mut String, tables: &Tables) {
+fn closed_loop_section(s: &mut String, tables: &ClosedLoopTables) {
     let _ = writeln!(s, "\n## Closed loop\n");
     let _ = writeln!(
         s,
@@ -290,7 +339,7 @@ fn closed_loop_section(s: &mut String, tables: &Tables) {
          episode's least time to collision, s; `progress_mean` the mean metres driven. Next to them, the configuration's open-loop \
          metrics (`closed_loop.csv`).\n"
     );
-    s.push_str(&md_table(tables.table("closed_loop"), |_| true));
+    s.push_str(&md_table(&tables.by_configuration, |_| true));
     let _ = writeln!(
         s,
         "\nHow each open-loop metric ranks the configurations by each outcome: Kendall's tau and \
@@ -298,13 +347,13 @@ fn closed_loop_section(s: &mut String, tables: &Tables) {
          better metric goes with the better outcome, with 95% bootstrap intervals over episodes \
          (`closed_loop_ranks.csv`).\n"
     );
-    s.push_str(&md_table(tables.table("closed_loop_ranks"), |_| true));
+    s.push_str(&md_table(&tables.ranks, |_| true));
     let _ = writeln!(
         s,
         "\nSDE-APD's agreement minus IoU-AP's, with its 95% bootstrap interval: a claim only where \
          the interval excludes 0 (`closed_loop_sde_vs_iou.csv`).\n"
     );
-    let versus = tables.table("closed_loop_sde_vs_iou");
+    let versus = &tables.sde_vs_iou;
     s.push_str(&md_table(versus, |_| true));
     let claims: Vec<String> = versus
         .rows

@@ -2,18 +2,10 @@
 //! the tables of `results.json` and the CSV files.
 
 use super::stats::{Against, CollisionSums, Curve, Interval, bootstrap, pooled};
-use super::{BETAS, DELTAS, Histogram, Study, shape_name};
-use crate::calibration::PAPER;
+use super::{BETAS, DELTAS, Histogram, Study, SweepReports, shape_name};
+use crate::paper;
 use egolab_metrics::{CaseStats, Report, Table1};
 use serde::ser::{SerializeMap, SerializeSeq};
-
-/// The paper's Table 1 (metrics.md): IoU mean, median; SDE mean, median (m); TP, then FP/FN.
-pub const PAPER_TABLE1: [[f64; 4]; 2] =
-    [[0.903, 0.912, 0.114, 0.094], [0.904, 0.903, 0.162, 0.153]];
-
-/// The paper's lat/lon composition of PV-RCNN's SDE (metrics.md): |SDE_lat| mean, median,
-/// |SDE_lon| mean, median (m), and the share of cases where lat is the max.
-pub const PAPER_COMPOSITION: [f64; 5] = [0.17, 0.12, 0.17, 0.11, 0.52];
 
 /// One cell of a table.
 #[derive(Clone, Debug, PartialEq)]
@@ -110,9 +102,78 @@ pub struct Tables {
     /// Fig. 3's correlations with CDA: (what, [Pearson, Spearman]).
     pub correlations: Vec<(&'static str, [Interval; 2])>,
     /// Per configuration, the delta and beta sweeps' reports (box representations).
-    pub sweeps: Vec<Option<(Vec<Report>, Vec<Report>)>>,
-    /// Every table of `results.json`, in report order.
-    pub tables: Vec<Table>,
+    pub sweeps: Vec<Option<SweepReports>>,
+    /// Every table of `results.json`.
+    pub tables: ReportTables,
+}
+
+/// Every table of `results.json` and its CSV files, by name.
+#[derive(Clone, Debug)]
+pub struct ReportTables {
+    /// Each scenario file's share of the study.
+    pub scenario_files: Table,
+    /// Table 1, both IoU regions, beside the paper's.
+    pub table1: Table,
+    /// Fig. 3's curves.
+    pub fig3_curves: Table,
+    /// Fig. 3's correlations with CDA.
+    pub fig3_correlations: Table,
+    /// Table 2: mSDE by distance, beside the paper's.
+    pub table2: Table,
+    /// Tables 3-4: AP per configuration.
+    pub ap: Table,
+    /// Fig. 6: SDE-AP and IoU-AP by distance.
+    pub ap_by_distance: Table,
+    /// Fig. 7-8: SDE-AP@t and SDE-APD@t.
+    pub ap_by_t: Table,
+    /// The supplement's delta sweep.
+    pub sweep_delta: Table,
+    /// The supplement's beta sweep.
+    pub sweep_beta: Table,
+    /// The lat/lon composition of SDE, beside the paper's.
+    pub composition: Table,
+    /// The signed SDE histogram.
+    pub sde_histogram: Table,
+    /// CVC detections that fell back to the box.
+    pub cvc_fallbacks: Table,
+    /// With a closed-loop study, its three tables.
+    pub closed_loop: Option<ClosedLoopTables>,
+}
+
+/// The closed-loop part's tables.
+#[derive(Clone, Debug)]
+pub struct ClosedLoopTables {
+    /// Outcomes by configuration, with the open-loop metrics beside them.
+    pub by_configuration: Table,
+    /// How each metric ranks the configurations by each outcome.
+    pub ranks: Table,
+    /// SDE-APD's agreement minus IoU-AP's.
+    pub sde_vs_iou: Table,
+}
+
+impl ReportTables {
+    /// Every table, in report order.
+    pub fn all(&self) -> Vec<&Table> {
+        let mut all = vec![
+            &self.scenario_files,
+            &self.table1,
+            &self.fig3_curves,
+            &self.fig3_correlations,
+            &self.table2,
+            &self.ap,
+            &self.ap_by_distance,
+            &self.ap_by_t,
+            &self.sweep_delta,
+            &self.sweep_beta,
+            &self.composition,
+            &self.sde_histogram,
+            &self.cvc_fallbacks,
+        ];
+        if let Some(c) = &self.closed_loop {
+            all.extend([&c.by_configuration, &c.ranks, &c.sde_vs_iou]);
+        }
+        all
+    }
 }
 
 /// Each scenario file's share of the study, in the order given (the scenarios of one file,
@@ -198,352 +259,378 @@ impl Tables {
                 bootstrap(&primary.box_curves, Against::Iou, seed, "bootstrap/iou-box"),
             ));
         }
-        let sweeps = study
-            .results
-            .iter()
-            .map(|r| {
-                r.sweeps.as_ref().map(|s| {
-                    (
-                        s.delta.iter().map(|e| e.finish()).collect(),
-                        s.beta.iter().map(|e| e.finish()).collect(),
-                    )
-                })
-            })
-            .collect();
-        let mut tables =
-            Tables { reports, box_report, curve, correlations, sweeps, tables: vec![] };
-        tables.tables = tables.build(study);
-        if let Some(closed) = &study.closed_loop {
-            let seed = bootstrap_seed(study);
-            tables.tables.extend(super::closed::tables(study, &tables.reports, closed, seed));
-        }
-        tables
-    }
-
-    fn build(&self, study: &Study) -> Vec<Table> {
+        let sweeps: Vec<Option<SweepReports>> =
+            study.results.iter().map(|r| r.sweeps.as_ref().map(|s| s.finish())).collect();
         let names: Vec<String> = study.configurations.iter().map(|c| c.name()).collect();
-        let text = |s: &str| Cell::Text(s.to_owned());
-        let num = Cell::Number;
-        let mut out = Vec::new();
-        out.push(files_table(study));
-
-        // Table 1, both IoU regions, next to the paper.
-        let mut rows = Vec::new();
-        let t1 = |iou: &str, t: &Table1, rows: &mut Vec<Vec<Cell>>| {
-            for (cases, stats, paper) in
-                [("TP", &t.tp, PAPER_TABLE1[0]), ("FP/FN", &t.fpfn, PAPER_TABLE1[1])]
-            {
-                let s: &CaseStats = stats;
-                rows.push(vec![
-                    text(iou),
-                    text(cases),
-                    num(s.iou_mean),
-                    num(Some(paper[0])),
-                    num(s.iou_median),
-                    num(Some(paper[1])),
-                    num(s.sde_mean),
-                    num(Some(paper[2])),
-                    num(s.sde_median),
-                    num(Some(paper[3])),
-                ]);
-            }
+        let (sweep_delta, sweep_beta) = sweep_tables(&names, &sweeps);
+        let tables = ReportTables {
+            scenario_files: files_table(study),
+            table1: table1(&reports[0], box_report.as_ref()),
+            fig3_curves: fig3_curves(&curve),
+            fig3_correlations: fig3_correlations(&correlations),
+            table2: table2(study),
+            ap: ap(&names, &reports),
+            ap_by_distance: ap_by_distance(&names, &reports),
+            ap_by_t: ap_by_t(&names, &reports),
+            sweep_delta,
+            sweep_beta,
+            composition: composition(&names, &reports),
+            sde_histogram: sde_histogram(&names, study),
+            cvc_fallbacks: cvc_fallbacks(study),
+            closed_loop: study
+                .closed_loop
+                .as_ref()
+                .map(|closed| super::closed::tables(study, &reports, closed, seed)),
         };
-        t1("true outline", &self.reports[0].table1, &mut rows);
-        if let Some(b) = &self.box_report {
-            t1("box", &b.table1, &mut rows);
-        }
-        out.push(Table {
-            name: "table1",
-            columns: vec![
-                "iou_against",
-                "cases",
-                "iou_mean",
-                "paper_iou_mean",
-                "iou_median",
-                "paper_iou_median",
-                "sde_mean",
-                "paper_sde_mean",
-                "sde_median",
-                "paper_sde_median",
-            ],
-            rows,
-        });
-
-        // Fig. 3: the curves and the correlations.
-        out.push(Table {
-            name: "fig3_curves",
-            columns: vec!["t", "pair_times", "tp", "fp", "fn", "cda", "miou", "miou_box", "msde"],
-            rows: self
-                .curve
-                .iter()
-                .map(|p| {
-                    vec![
-                        num(Some(p.t_s)),
-                        Cell::Count(p.sums.pairs),
-                        Cell::Count(p.sums.tp),
-                        Cell::Count(p.sums.fp),
-                        Cell::Count(p.sums.fn_),
-                        num(p.sums.cda()),
-                        num(p.sums.miou()),
-                        num(p.box_sums.and_then(|s| s.miou())),
-                        num(p.sums.msde()),
-                    ]
-                })
-                .collect(),
-        });
-        out.push(Table {
-            name: "fig3_correlations",
-            columns: vec![
-                "metric",
-                "pearson",
-                "pearson_low",
-                "pearson_high",
-                "spearman",
-                "spearman_low",
-                "spearman_high",
-            ],
-            rows: self
-                .correlations
-                .iter()
-                .map(|(what, [p, s])| {
-                    vec![
-                        text(what),
-                        num(p.estimate),
-                        num(p.low),
-                        num(p.high),
-                        num(s.estimate),
-                        num(s.low),
-                        num(s.high),
-                    ]
-                })
-                .collect(),
-        });
-
-        // Table 2: mSDE by distance, every configuration, the paper's where it has one.
-        out.push(Table {
-            name: "table2",
-            columns: vec![
-                "configuration",
-                "msde_0_5",
-                "msde_5_10",
-                "msde_10_20",
-                "msde_20_40",
-                "pairs_0_5",
-                "pairs_5_10",
-                "pairs_10_20",
-                "pairs_20_40",
-                "paper_0_5",
-                "paper_5_10",
-                "paper_10_20",
-                "paper_20_40",
-            ],
-            rows: study
-                .configurations
-                .iter()
-                .zip(&study.results)
-                .map(|(c, r)| {
-                    let paper = PAPER
-                        .iter()
-                        .find(|(p, s, _)| *p == c.preset && *s == c.shape)
-                        .map(|(_, _, v)| *v);
-                    let mut row = vec![text(&c.name())];
-                    row.extend(
-                        r.buckets.iter().map(|(sum, n)| num((*n > 0).then(|| sum / *n as f64))),
-                    );
-                    row.extend(r.buckets.iter().map(|(_, n)| Cell::Count(*n)));
-                    row.extend((0..4).map(|b| num(paper.map(|p| p[b]))));
-                    row
-                })
-                .collect(),
-        });
-
-        // Tables 3-4: AP per configuration.
-        out.push(Table {
-            name: "ap",
-            columns: vec![
-                "configuration",
-                "sde_apd",
-                "iou_apd",
-                "sde_ap",
-                "iou_ap",
-                "detections",
-                "ground_truths",
-            ],
-            rows: names
-                .iter()
-                .zip(&self.reports)
-                .map(|(n, r)| {
-                    vec![
-                        text(n),
-                        num(r.sde_apd),
-                        num(r.iou_apd),
-                        num(r.sde_ap),
-                        num(r.iou_ap),
-                        Cell::Count(r.n_detections),
-                        Cell::Count(r.n_ground_truth),
-                    ]
-                })
-                .collect(),
-        });
-        // Fig. 6: SDE-AP and IoU-AP by distance.
-        out.push(Table {
-            name: "ap_by_distance",
-            columns: vec!["configuration", "min", "max", "sde_ap", "iou_ap"],
-            rows: names
-                .iter()
-                .zip(&self.reports)
-                .flat_map(|(n, r)| {
-                    r.buckets.iter().map(move |b| {
-                        vec![
-                            text(n),
-                            num(Some(b.min_m)),
-                            num(Some(b.max_m)),
-                            num(b.sde_ap),
-                            num(b.iou_ap),
-                        ]
-                    })
-                })
-                .collect(),
-        });
-        // Fig. 7-8: SDE-AP@t and SDE-APD@t.
-        out.push(Table {
-            name: "ap_by_t",
-            columns: vec!["configuration", "t", "sde_ap", "sde_apd"],
-            rows: names
-                .iter()
-                .zip(&self.reports)
-                .flat_map(|(n, r)| {
-                    r.ap_by_t.iter().map(move |a| {
-                        vec![text(n), num(Some(a.t_s)), num(a.sde_ap), num(a.sde_apd)]
-                    })
-                })
-                .collect(),
-        });
-        // The supplement's sweeps.
-        let mut delta_rows = Vec::new();
-        let mut beta_rows = Vec::new();
-        for (n, sweeps) in names.iter().zip(&self.sweeps) {
-            let Some((delta, beta)) = sweeps else { continue };
-            for (d, r) in DELTAS.iter().zip(delta) {
-                delta_rows.push(vec![text(n), num(Some(*d)), num(r.sde_apd)]);
-            }
-            for (b, r) in BETAS.iter().zip(beta) {
-                beta_rows.push(vec![text(n), num(Some(*b)), num(r.sde_apd), num(r.iou_apd)]);
-            }
-        }
-        out.push(Table {
-            name: "sweep_delta",
-            columns: vec!["configuration", "delta", "sde_apd"],
-            rows: delta_rows,
-        });
-        out.push(Table {
-            name: "sweep_beta",
-            columns: vec!["configuration", "beta", "sde_apd", "iou_apd"],
-            rows: beta_rows,
-        });
-
-        // The lat/lon composition, the paper's for PV-RCNN boxes beside it.
-        let mut rows: Vec<Vec<Cell>> = names
-            .iter()
-            .zip(&self.reports)
-            .map(|(n, r)| {
-                let s = &r.sde_summary;
-                let share = (s.n > 0).then(|| s.lat_max as f64 / s.n as f64);
-                vec![
-                    text(n),
-                    Cell::Count(s.n as u64),
-                    num(s.sde_mean),
-                    num(s.sde_median),
-                    num(s.lat_mean),
-                    num(s.lat_median),
-                    num(s.lon_mean),
-                    num(s.lon_median),
-                    num(share),
-                    Cell::Count(s.ties as u64),
-                ]
-            })
-            .collect();
-        let p = PAPER_COMPOSITION;
-        rows.push(vec![
-            text("paper: PV-RCNN box"),
-            Cell::Number(None),
-            Cell::Number(None),
-            Cell::Number(None),
-            num(Some(p[0])),
-            num(Some(p[1])),
-            num(Some(p[2])),
-            num(Some(p[3])),
-            num(Some(p[4])),
-            Cell::Number(None),
-        ]);
-        out.push(Table {
-            name: "composition",
-            columns: vec![
-                "configuration",
-                "pairs",
-                "sde_mean",
-                "sde_median",
-                "lat_mean",
-                "lat_median",
-                "lon_mean",
-                "lon_median",
-                "lat_max_share",
-                "ties",
-            ],
-            rows,
-        });
-
-        // The signed SDE histogram.
-        let edges = Histogram::edges();
-        out.push(Table {
-            name: "sde_histogram",
-            columns: vec!["configuration", "min", "max", "lat", "lon"],
-            rows: names
-                .iter()
-                .zip(&study.results)
-                .flat_map(|(n, r)| {
-                    let edges = &edges;
-                    r.histogram.lat.iter().zip(&r.histogram.lon).enumerate().map(
-                        move |(i, (lat, lon))| {
-                            vec![
-                                text(n),
-                                num(Some(edges[i])),
-                                num(Some(edges[i + 1])),
-                                Cell::Count(*lat),
-                                Cell::Count(*lon),
-                            ]
-                        },
-                    )
-                })
-                .collect(),
-        });
-        out.push(Table {
-            name: "cvc_fallbacks",
-            columns: vec!["configuration", "cvc_detections", "fallbacks"],
-            rows: study
-                .configurations
-                .iter()
-                .zip(&study.results)
-                .filter(|(c, _)| shape_name(c.shape) == "CVC")
-                .map(|(c, r)| {
-                    vec![
-                        text(&c.name()),
-                        Cell::Count(r.counts.cvc),
-                        Cell::Count(r.counts.cvc_fallbacks),
-                    ]
-                })
-                .collect(),
-        });
-        out
-    }
-
-    /// The table named `name`.
-    pub fn table(&self, name: &str) -> &Table {
-        self.tables.iter().find(|t| t.name == name).expect("the study builds every table")
+        Tables { reports, box_report, curve, correlations, sweeps, tables }
     }
 
     /// SDE-APD@t of configuration `idx`: (t, value) at every time.
     pub fn sde_apd_by_t(&self, idx: usize) -> Vec<(f64, Option<f64>)> {
         self.reports[idx].ap_by_t.iter().map(|a| (a.t_s, a.sde_apd)).collect()
+    }
+}
+
+fn text(s: &str) -> Cell {
+    Cell::Text(s.to_owned())
+}
+
+fn num(value: Option<f64>) -> Cell {
+    Cell::Number(value)
+}
+
+/// Table 1 of the primary configuration, with IoU against the true outline (`report`) and,
+/// when scored, against the box (`box_report`), each row beside the paper's.
+fn table1(report: &Report, box_report: Option<&Report>) -> Table {
+    let mut rows = Vec::new();
+    let mut add = |iou: &str, t: &Table1| {
+        for (cases, stats, paper) in
+            [("TP", &t.tp, paper::TABLE1[0]), ("FP/FN", &t.fpfn, paper::TABLE1[1])]
+        {
+            let s: &CaseStats = stats;
+            rows.push(vec![
+                text(iou),
+                text(cases),
+                num(s.iou_mean),
+                num(Some(paper[0])),
+                num(s.iou_median),
+                num(Some(paper[1])),
+                num(s.sde_mean),
+                num(Some(paper[2])),
+                num(s.sde_median),
+                num(Some(paper[3])),
+            ]);
+        }
+    };
+    add("true outline", &report.table1);
+    if let Some(b) = box_report {
+        add("box", &b.table1);
+    }
+    Table {
+        name: "table1",
+        columns: vec![
+            "iou_against",
+            "cases",
+            "iou_mean",
+            "paper_iou_mean",
+            "iou_median",
+            "paper_iou_median",
+            "sde_mean",
+            "paper_sde_mean",
+            "sde_median",
+            "paper_sde_median",
+        ],
+        rows,
+    }
+}
+
+/// Fig. 3's curves, by time.
+fn fig3_curves(curve: &[CurvePoint]) -> Table {
+    Table {
+        name: "fig3_curves",
+        columns: vec!["t", "pair_times", "tp", "fp", "fn", "cda", "miou", "miou_box", "msde"],
+        rows: curve
+            .iter()
+            .map(|p| {
+                vec![
+                    num(Some(p.t_s)),
+                    Cell::Count(p.sums.pairs),
+                    Cell::Count(p.sums.tp),
+                    Cell::Count(p.sums.fp),
+                    Cell::Count(p.sums.fn_),
+                    num(p.sums.cda()),
+                    num(p.sums.miou()),
+                    num(p.box_sums.and_then(|s| s.miou())),
+                    num(p.sums.msde()),
+                ]
+            })
+            .collect(),
+    }
+}
+
+/// Fig. 3's correlations with CDA, with their intervals.
+fn fig3_correlations(correlations: &[(&'static str, [Interval; 2])]) -> Table {
+    Table {
+        name: "fig3_correlations",
+        columns: vec![
+            "metric",
+            "pearson",
+            "pearson_low",
+            "pearson_high",
+            "spearman",
+            "spearman_low",
+            "spearman_high",
+        ],
+        rows: correlations
+            .iter()
+            .map(|(what, [p, s])| {
+                vec![
+                    text(what),
+                    num(p.estimate),
+                    num(p.low),
+                    num(p.high),
+                    num(s.estimate),
+                    num(s.low),
+                    num(s.high),
+                ]
+            })
+            .collect(),
+    }
+}
+
+/// Table 2: mSDE by distance, every configuration, the paper's where it has one.
+fn table2(study: &Study) -> Table {
+    Table {
+        name: "table2",
+        columns: vec![
+            "configuration",
+            "msde_0_5",
+            "msde_5_10",
+            "msde_10_20",
+            "msde_20_40",
+            "pairs_0_5",
+            "pairs_5_10",
+            "pairs_10_20",
+            "pairs_20_40",
+            "paper_0_5",
+            "paper_5_10",
+            "paper_10_20",
+            "paper_20_40",
+        ],
+        rows: study
+            .configurations
+            .iter()
+            .zip(&study.results)
+            .map(|(c, r)| {
+                let paper = paper::TABLE2
+                    .iter()
+                    .find(|p| p.preset == c.preset && p.shape == c.shape)
+                    .map(|p| p.msde);
+                let mut row = vec![text(&c.name())];
+                row.extend(r.buckets.iter().map(|(sum, n)| num((*n > 0).then(|| sum / *n as f64))));
+                row.extend(r.buckets.iter().map(|(_, n)| Cell::Count(*n)));
+                row.extend((0..4).map(|b| num(paper.map(|p| p[b]))));
+                row
+            })
+            .collect(),
+    }
+}
+
+/// Tables 3-4: AP per configuration.
+fn ap(names: &[String], reports: &[Report]) -> Table {
+    Table {
+        name: "ap",
+        columns: vec![
+            "configuration",
+            "sde_apd",
+            "iou_apd",
+            "sde_ap",
+            "iou_ap",
+            "detections",
+            "ground_truths",
+        ],
+        rows: names
+            .iter()
+            .zip(reports)
+            .map(|(n, r)| {
+                vec![
+                    text(n),
+                    num(r.sde_apd),
+                    num(r.iou_apd),
+                    num(r.sde_ap),
+                    num(r.iou_ap),
+                    Cell::Count(r.n_detections),
+                    Cell::Count(r.n_ground_truth),
+                ]
+            })
+            .collect(),
+    }
+}
+
+/// Fig. 6: SDE-AP and IoU-AP by distance.
+fn ap_by_distance(names: &[String], reports: &[Report]) -> Table {
+    Table {
+        name: "ap_by_distance",
+        columns: vec!["configuration", "min", "max", "sde_ap", "iou_ap"],
+        rows: names
+            .iter()
+            .zip(reports)
+            .flat_map(|(n, r)| {
+                r.buckets.iter().map(move |b| {
+                    vec![
+                        text(n),
+                        num(Some(b.min_m)),
+                        num(Some(b.max_m)),
+                        num(b.sde_ap),
+                        num(b.iou_ap),
+                    ]
+                })
+            })
+            .collect(),
+    }
+}
+
+/// Fig. 7-8: SDE-AP@t and SDE-APD@t.
+fn ap_by_t(names: &[String], reports: &[Report]) -> Table {
+    Table {
+        name: "ap_by_t",
+        columns: vec!["configuration", "t", "sde_ap", "sde_apd"],
+        rows: names
+            .iter()
+            .zip(reports)
+            .flat_map(|(n, r)| {
+                r.ap_by_t
+                    .iter()
+                    .map(move |a| vec![text(n), num(Some(a.t_s)), num(a.sde_ap), num(a.sde_apd)])
+            })
+            .collect(),
+    }
+}
+
+/// The supplement's sweeps: (delta, beta), rows of the box representations.
+fn sweep_tables(names: &[String], sweeps: &[Option<SweepReports>]) -> (Table, Table) {
+    let mut delta_rows = Vec::new();
+    let mut beta_rows = Vec::new();
+    for (n, sweeps) in names.iter().zip(sweeps) {
+        let Some(SweepReports { delta, beta }) = sweeps else { continue };
+        for (d, r) in DELTAS.iter().zip(delta) {
+            delta_rows.push(vec![text(n), num(Some(*d)), num(r.sde_apd)]);
+        }
+        for (b, r) in BETAS.iter().zip(beta) {
+            beta_rows.push(vec![text(n), num(Some(*b)), num(r.sde_apd), num(r.iou_apd)]);
+        }
+    }
+    (
+        Table {
+            name: "sweep_delta",
+            columns: vec!["configuration", "delta", "sde_apd"],
+            rows: delta_rows,
+        },
+        Table {
+            name: "sweep_beta",
+            columns: vec!["configuration", "beta", "sde_apd", "iou_apd"],
+            rows: beta_rows,
+        },
+    )
+}
+
+/// The lat/lon composition, the paper's for PV-RCNN boxes beside it.
+fn composition(names: &[String], reports: &[Report]) -> Table {
+    let mut rows: Vec<Vec<Cell>> = names
+        .iter()
+        .zip(reports)
+        .map(|(n, r)| {
+            let s = &r.sde_summary;
+            let share = (s.n > 0).then(|| s.lat_max as f64 / s.n as f64);
+            vec![
+                text(n),
+                Cell::Count(s.n as u64),
+                num(s.sde_mean),
+                num(s.sde_median),
+                num(s.lat_mean),
+                num(s.lat_median),
+                num(s.lon_mean),
+                num(s.lon_median),
+                num(share),
+                Cell::Count(s.ties as u64),
+            ]
+        })
+        .collect();
+    let p = paper::COMPOSITION;
+    rows.push(vec![
+        text("paper: PV-RCNN box"),
+        num(None),
+        num(None),
+        num(None),
+        num(Some(p[0])),
+        num(Some(p[1])),
+        num(Some(p[2])),
+        num(Some(p[3])),
+        num(Some(p[4])),
+        num(None),
+    ]);
+    Table {
+        name: "composition",
+        columns: vec![
+            "configuration",
+            "pairs",
+            "sde_mean",
+            "sde_median",
+            "lat_mean",
+            "lat_median",
+            "lon_mean",
+            "lon_median",
+            "lat_max_share",
+            "ties",
+        ],
+        rows,
+    }
+}
+
+/// The signed SDE histogram.
+fn sde_histogram(names: &[String], study: &Study) -> Table {
+    let edges = Histogram::edges();
+    Table {
+        name: "sde_histogram",
+        columns: vec!["configuration", "min", "max", "lat", "lon"],
+        rows: names
+            .iter()
+            .zip(&study.results)
+            .flat_map(|(n, r)| {
+                let edges = &edges;
+                r.histogram.lat.iter().zip(&r.histogram.lon).enumerate().map(
+                    move |(i, (lat, lon))| {
+                        vec![
+                            text(n),
+                            num(Some(edges[i])),
+                            num(Some(edges[i + 1])),
+                            Cell::Count(*lat),
+                            Cell::Count(*lon),
+                        ]
+                    },
+                )
+            })
+            .collect(),
+    }
+}
+
+/// CVC detections that fell back to the box, per CVC configuration.
+fn cvc_fallbacks(study: &Study) -> Table {
+    Table {
+        name: "cvc_fallbacks",
+        columns: vec!["configuration", "cvc_detections", "fallbacks"],
+        rows: study
+            .configurations
+            .iter()
+            .zip(&study.results)
+            .filter(|(c, _)| shape_name(c.shape) == "CVC")
+            .map(|(c, r)| {
+                vec![
+                    text(&c.name()),
+                    Cell::Count(r.counts.cvc),
+                    Cell::Count(r.counts.cvc_fallbacks),
+                ]
+            })
+            .collect(),
     }
 }

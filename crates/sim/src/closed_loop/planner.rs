@@ -1,0 +1,134 @@
+//! The ego's planner: each perception frame, a nudge within the lane, the nearest perceived
+//! shape in the swept path and its speed, then the IDM's (or an emergency's) speed command.
+
+use super::band::{Band, clear_offset, first_in_band, project_boundary};
+use super::idm::idm_accel;
+use super::perceive::Perceived;
+use crate::motion::Follow;
+use crate::road::Projection;
+use egolab_geom::Vec2;
+use egolab_scenario::{Limits, Planner};
+
+/// What the planner decided at one frame (for recordings and reports).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Intent {
+    /// When it saw, seconds.
+    pub t: f64,
+    /// The speed it commanded, m/s.
+    pub target_speed: f64,
+    /// The gap to the nearest perceived shape in its path, metres (`None`: a free path).
+    pub gap: Option<f64>,
+    /// Whether it braked for an emergency.
+    pub emergency: bool,
+}
+
+/// The ego's planner between frames: what it saw last, to estimate speeds.
+pub struct EgoPlanner<'a> {
+    planner: &'a Planner,
+    limits: Limits,
+    top: f64,
+    half_width: f64,
+    front: f64,
+    period: f64,
+    last: Vec<(usize, f64, f64)>,
+    /// The lateral offset last commanded.
+    offset: f64,
+}
+
+impl<'a> EgoPlanner<'a> {
+    /// A planner for an ego `width` wide whose front is `front` metres ahead of its centre,
+    /// cruising at `top` within `limits`, seeing a frame every `period` seconds.
+    pub fn new(
+        planner: &'a Planner,
+        limits: Limits,
+        top: f64,
+        width: f64,
+        front: f64,
+        period: f64,
+    ) -> Self {
+        EgoPlanner {
+            planner,
+            limits,
+            top,
+            half_width: width / 2.0 + planner.path_margin,
+            front,
+            period,
+            last: Vec::new(),
+            offset: 0.0,
+        }
+    }
+
+    /// Decide at time `t` on `perceived`, and command `ego` `latency` later.
+    pub fn decide(&mut self, t: f64, ego: &mut Follow, perceived: &[Perceived]) -> Intent {
+        let state = ego.state(t);
+        let front_s = state.s + ego.axle_to_centre() + self.front;
+        // Each shape's boundary projected on the route once, for the nudge and the band.
+        let projected: Vec<Vec<Projection>> =
+            perceived.iter().map(|p| project_boundary(ego.route().path(), &p.shape)).collect();
+        // Nudge within the lane around shapes beside the path; where none fits, stay and brake.
+        let offset = {
+            let body = self.half_width - self.planner.path_margin;
+            let lane_room = (ego.route().width_at(front_s) / 2.0 - body).max(0.0);
+            let room = self.planner.max_nudge.map_or(lane_room, |n| n.min(lane_room));
+            let reach = (front_s - 2.0 * self.front, front_s + self.planner.lookahead);
+            clear_offset(&projected, reach, room, self.half_width).unwrap_or(0.0)
+        };
+        if (offset - self.offset).abs() > 0.05 {
+            let at = t + self.planner.latency;
+            ego.nudge(at, offset, &self.limits).expect("a rest-to-rest nudge always exists");
+            self.offset = offset;
+        }
+        let path = ego.route().path();
+        let band = Band { centre: self.offset, half_width: self.half_width };
+        let mut leader: Option<(f64, f64)> = None;
+        let mut seen = Vec::new();
+        for (p, boundary) in perceived.iter().zip(&projected) {
+            let s_centre = path.project(centroid(&p.shape)).s;
+            let speed = p.user.and_then(|user| {
+                self.last
+                    .iter()
+                    .find(|(u, _, _)| *u == user)
+                    .map(|&(_, s, at)| (s_centre - s) / (t - at))
+            });
+            if let Some(user) = p.user {
+                seen.push((user, s_centre, t));
+            }
+            let Some(s) = first_in_band(boundary, front_s, self.planner.lookahead, band) else {
+                continue;
+            };
+            let gap = s - front_s;
+            if leader.is_none_or(|(g, _)| gap < g) {
+                leader = Some((gap, speed.unwrap_or(0.0).max(0.0)));
+            }
+        }
+        self.last = seen;
+        let closing = leader.map(|(gap, v)| (gap, state.v - v));
+        let emergency = closing.is_some_and(|(gap, closing)| {
+            closing > 0.0 && gap / closing < self.planner.emergency_ttc
+        });
+        let (target, limits) = if emergency {
+            let mut limits = self.limits;
+            limits.deceleration = self.planner.emergency_decel;
+            limits.jerk = self.planner.emergency_jerk;
+            (0.0, limits)
+        } else {
+            let a = idm_accel(&self.planner.idm, state.v, self.top, leader);
+            let mut limits = self.limits;
+            // IDM may ask for more than comfortable braking; up to the emergency's.
+            limits.deceleration = limits.deceleration.max((-a).min(self.planner.emergency_decel));
+            (state.v + a * self.period, limits)
+        };
+        let at = t + self.planner.latency;
+        ego.command(at, target, self.top, &limits).expect("velocity control always has a solution");
+        Intent {
+            t,
+            target_speed: target.clamp(0.0, self.top),
+            gap: leader.map(|(g, _)| g),
+            emergency,
+        }
+    }
+}
+
+fn centroid(shape: &[Vec2]) -> Vec2 {
+    shape.iter().fold(Vec2::ZERO, |acc, &p| acc + p) * (1.0 / shape.len() as f64)
+}
