@@ -344,13 +344,22 @@ fn a_replayed_ego_off_the_road_is_located() {
     );
 }
 
+/// Exactly one of `drive` and `trajectory` (checked as the `[ego]` table is read, so it is
+/// located there), and a replayed ego cannot react in closed loop.
 #[test]
-fn an_ego_with_a_drive_and_a_trajectory_or_replayed_in_closed_loop_is_located() {
+fn an_ego_with_both_motions_or_none_or_replayed_in_closed_loop_is_located() {
     rejects(
         DRIVE,
         &format!("{DRIVE}\n{REPLAY}"),
-        "10:1: ego.trajectory: ",
+        "7:1: ego: ",
         "the ego has a `drive` or a `trajectory`, not both",
+    );
+    // Neither: the `[ego]` table is where the motion is missing.
+    rejects(
+        &format!("{DRIVE}\n"),
+        "",
+        "7:1: ego: ",
+        "the ego needs a `drive` (a route and speed plan) or a `trajectory`",
     );
     let head = &BASE[..BASE.find(DRIVE).unwrap() + DRIVE.len()];
     let closed = format!("mode = \"closed-loop\"\n{}", head.replacen(DRIVE, REPLAY, 1));
@@ -359,8 +368,8 @@ fn an_ego_with_a_drive_and_a_trajectory_or_replayed_in_closed_loop_is_located() 
 
 /// Built-in presets (issue 17): a scenario in an empty folder outside the checkout that names
 /// `pvrcnn-like` runs, with the same detections as beside the shipped presets; a file
-/// `detectors/NAME.toml` beside it overrides the built-in one; `egolab presets` lists the
-/// five shipped ones.
+/// `detectors/NAME.toml` beside it overrides the built-in one, and a run's summary and a
+/// study's provenance say which was read; `egolab presets` lists the five shipped ones.
 #[test]
 fn built_in_presets_are_found_from_any_folder_and_a_file_beside_overrides_them() {
     let dir = std::env::temp_dir().join(format!("egolab-presets-{}", std::process::id()));
@@ -387,12 +396,7 @@ fn built_in_presets_are_found_from_any_folder_and_a_file_beside_overrides_them()
     // Each run's summary says which preset it used.
     let summary = |run: &str| std::fs::read_to_string(dir.join(run).join("summary.md")).unwrap();
     assert!(summary("built-in").contains("Detector preset: built-in preset pvrcnn-like."));
-    assert!(
-        summary("file").contains("Detector preset: ./detectors/pvrcnn-like.toml.")
-            || summary("file").contains("Detector preset: detectors/pvrcnn-like.toml."),
-        "{}",
-        summary("file")
-    );
+    assert!(summary("file").contains("Detector preset: detectors/pvrcnn-like.toml."));
     // A different file of that name overrides it: no misses and no false positives change
     // the detections.
     std::fs::write(dir.join("detectors/pvrcnn-like.toml"), "description = \"mine\"\n").unwrap();

@@ -11,11 +11,17 @@
 //! - A state's values must be exact (`<exact>`); an obstacle's shape must be a rectangle (the
 //!   NGSIM files' only kind). Anything else is an error naming the file, line and element.
 
+mod ego;
 mod import;
+mod lane;
 mod read;
+mod settings;
+mod values;
 
-pub use import::{Ego, Settings, scenarios_toml};
+pub use ego::Ego;
+pub use import::scenarios_toml;
 pub use read::{parse, read};
+pub use settings::Settings;
 
 use egolab_geom::Vec2;
 

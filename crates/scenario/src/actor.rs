@@ -3,29 +3,91 @@
 use schemars::JsonSchema;
 use serde::Deserialize;
 
-/// The vehicle under test.
-#[derive(Clone, Debug, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
+/// The vehicle under test, read: its body, how it moves (exactly one of `drive` and
+/// `trajectory`: a file with both or neither is refused as it is read), its planner.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(try_from = "EgoFields")]
 pub struct Ego {
     /// Its body.
     pub vehicle: Vehicle,
-    /// Its route and speed plan (in closed loop: its route, start and top speed). Either this
-    /// or `trajectory`.
-    pub drive: Option<Drive>,
-    /// Recorded poses of its box centre that it replays, as the paper scores detectors along
-    /// the real driving trajectory (open loop only; a recorded vehicle of a CommonRoad file,
-    /// say). It must be in the world from t = 0 to `timing.duration`; after its last sample
-    /// it is gone, so the evaluation times of late frames stop there. Either this or `drive`.
-    pub trajectory: Option<Trajectory>,
+    /// Its drive or its replayed trajectory.
+    pub motion: EgoMotion,
     /// Its planner, in closed loop.
-    #[serde(default)]
     pub planner: crate::closed_loop::Planner,
+}
+
+/// How the ego moves.
+#[derive(Clone, Debug)]
+pub enum EgoMotion {
+    /// Along its route, by its speed plan (in closed loop: its route, start and top speed).
+    Drive(Drive),
+    /// Replaying recorded poses (open loop only).
+    Trajectory(Trajectory),
 }
 
 impl Ego {
     /// Its route and speed plan, unless it replays a trajectory.
     pub fn drive(&self) -> Option<&Drive> {
-        self.drive.as_ref()
+        match &self.motion {
+            EgoMotion::Drive(drive) => Some(drive),
+            EgoMotion::Trajectory(_) => None,
+        }
+    }
+
+    /// The trajectory it replays, unless it drives.
+    pub fn trajectory(&self) -> Option<&Trajectory> {
+        match &self.motion {
+            EgoMotion::Drive(_) => None,
+            EgoMotion::Trajectory(trajectory) => Some(trajectory),
+        }
+    }
+}
+
+/// The vehicle under test.
+// The `[ego]` table as written, before its motion is one of the two; its doc comments are the
+// schema's (`Ego`'s schema is this one's).
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+struct EgoFields {
+    /// Its body.
+    vehicle: Vehicle,
+    /// Its route and speed plan (in closed loop: its route, start and top speed). Either this
+    /// or `trajectory`.
+    drive: Option<Drive>,
+    /// Recorded poses of its box centre that it replays, as the paper scores detectors along
+    /// the real driving trajectory (open loop only; a recorded vehicle of a CommonRoad file,
+    /// say). It must be in the world from t = 0 to `timing.duration`; after its last sample
+    /// it is gone, so the evaluation times of late frames stop there. Either this or `drive`.
+    trajectory: Option<Trajectory>,
+    /// Its planner, in closed loop.
+    #[serde(default)]
+    planner: crate::closed_loop::Planner,
+}
+
+impl TryFrom<EgoFields> for Ego {
+    type Error = &'static str;
+
+    fn try_from(fields: EgoFields) -> Result<Ego, Self::Error> {
+        let motion = match (fields.drive, fields.trajectory) {
+            (Some(drive), None) => EgoMotion::Drive(drive),
+            (None, Some(trajectory)) => EgoMotion::Trajectory(trajectory),
+            (Some(_), Some(_)) => return Err("the ego has a `drive` or a `trajectory`, not both"),
+            (None, None) => {
+                return Err("the ego needs a `drive` (a route and speed plan) or a `trajectory` \
+                            (poses to replay)");
+            }
+        };
+        Ok(Ego { vehicle: fields.vehicle, motion, planner: fields.planner })
+    }
+}
+
+impl JsonSchema for Ego {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "Ego".into()
+    }
+
+    fn json_schema(generator: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        EgoFields::json_schema(generator)
     }
 }
 

@@ -43,8 +43,8 @@ mod source;
 mod validate;
 
 pub use actor::{
-    Behaviour, Drive, Ego, LaneChange, Limits, Object, Parked, SpeedChange, Stop, StopAndGo,
-    Trajectory, Vehicle, VehicleKind,
+    Behaviour, Drive, Ego, EgoMotion, LaneChange, Limits, Object, Parked, SpeedChange, Stop,
+    StopAndGo, Trajectory, Vehicle, VehicleKind,
 };
 pub use closed_loop::{FollowsEgo, Idm, Mode, Planner};
 pub use draw::Draw;

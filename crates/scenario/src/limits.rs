@@ -130,15 +130,16 @@ fn work(scenario: &Scenario, problems: &mut Vec<FieldProblem>) {
             }
         }
     }
-    let samples: usize = scenario.ego.trajectory.iter().map(|t| t.samples.len()).sum::<usize>()
-        + scenario
-            .objects
-            .iter()
-            .map(|o| match &o.behaviour {
-                Behaviour::Trajectory(t) => t.samples.len(),
-                _ => 0,
-            })
-            .sum::<usize>();
+    let samples: usize =
+        scenario.ego.trajectory().into_iter().map(|t| t.samples.len()).sum::<usize>()
+            + scenario
+                .objects
+                .iter()
+                .map(|o| match &o.behaviour {
+                    Behaviour::Trajectory(t) => t.samples.len(),
+                    _ => 0,
+                })
+                .sum::<usize>();
     if samples > MAX_SAMPLES {
         over("objects", format!("{samples} trajectory samples, above the limit of {MAX_SAMPLES}"));
     }
@@ -197,7 +198,8 @@ fn ranges(scenario: &Scenario) -> Vec<FieldProblem> {
             }
         }
     }
-    let samples = scenario.ego.trajectory.iter().map(|t| ("ego.trajectory.samples".to_owned(), t));
+    let samples =
+        scenario.ego.trajectory().into_iter().map(|t| ("ego.trajectory.samples".to_owned(), t));
     let objects = scenario.objects.iter().enumerate().filter_map(|(idx, o)| match &o.behaviour {
         Behaviour::Trajectory(t) => {
             Some((format!("objects[{idx}].behaviour.trajectory.samples"), t))

@@ -10,7 +10,9 @@ use crate::road::RoadMap;
 use crate::world::World;
 use egolab_geom::{Pose2, Vec2};
 use egolab_scenario::FieldProblem;
-use egolab_scenario::{Behaviour, Limits, Mode, Planner, Scenario, Vehicle, draw, whole_multiple};
+use egolab_scenario::{
+    Behaviour, EgoMotion, Limits, Mode, Planner, Scenario, Vehicle, draw, whole_multiple,
+};
 
 /// A road user: its body and its planned motion.
 #[derive(Clone, Debug)]
@@ -259,13 +261,12 @@ fn ego_motion(
     horizon: f64,
 ) -> Result<Motion, FieldProblem> {
     let ego = &scenario.ego;
-    let drive = match (&ego.drive, &ego.trajectory) {
-        (_, Some(trajectory)) => {
+    let drive = match &ego.motion {
+        EgoMotion::Trajectory(trajectory) => {
             return motion::samples(road, trajectory, ego.vehicle.kind, "ego.trajectory")
                 .map(Motion::Samples);
         }
-        (Some(drive), None) => drive,
-        (None, None) => return Err(FieldProblem::new("ego", "the ego needs a `drive`")),
+        EgoMotion::Drive(drive) => drive,
     };
     let mut drive = drive.clone();
     if scenario.mode == Mode::ClosedLoop {

@@ -1,7 +1,7 @@
 //! The scenario's own checks: timing, road, lidar, ground truth, the ego and the objects.
 
 use super::{Check, whole_multiple};
-use crate::actor::{Behaviour, Drive, Vehicle};
+use crate::actor::{Behaviour, Drive, EgoMotion, Vehicle};
 use crate::error::FieldProblem;
 use crate::perception::PerceptionModel;
 use crate::road::Segment;
@@ -24,9 +24,9 @@ pub(crate) fn validate(scenario: &Scenario) -> Vec<FieldProblem> {
     check.non_negative("ground_truth.jitter_per_m", scenario.ground_truth.jitter_per_m);
     check.positive("ground_truth.points_cell", scenario.ground_truth.points_cell);
     vehicle(&mut check, "ego.vehicle", &scenario.ego.vehicle);
-    match (&scenario.ego.drive, &scenario.ego.trajectory) {
-        (Some(d), None) => drive(&mut check, "ego.drive", d, &lanes),
-        (None, Some(t)) => {
+    match &scenario.ego.motion {
+        EgoMotion::Drive(d) => drive(&mut check, "ego.drive", d, &lanes),
+        EgoMotion::Trajectory(t) => {
             trajectory(&mut check, "ego.trajectory.samples", t);
             let (first, last) = (t.samples.first(), t.samples.last());
             let duration = scenario.timing.duration;
@@ -47,13 +47,6 @@ pub(crate) fn validate(scenario: &Scenario) -> Vec<FieldProblem> {
                 );
             }
         }
-        (Some(_), Some(_)) => {
-            check.fail("ego.trajectory", "the ego has a `drive` or a `trajectory`, not both")
-        }
-        (None, None) => check.fail(
-            "ego",
-            "the ego needs a `drive` (a route and speed plan) or a `trajectory` (poses to replay)",
-        ),
     }
     planner(&mut check, "ego.planner", &scenario.ego.planner);
     let mut ids = BTreeSet::new();
