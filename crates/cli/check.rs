@@ -87,43 +87,53 @@ pub fn check(args: &CheckArgs) -> anyhow::Result<u8> {
         let xml = junit(&checks);
         target.write_file(|w| w.write_all(xml.as_bytes()))?;
     }
-    let mut moved = Vec::new();
-    if let (Some(path), Some(baseline)) = (&args.baseline, &baseline) {
-        moved = compare(baseline, &results, args.baseline_tolerance);
-        let tolerance = args.baseline_tolerance;
-        if moved.is_empty() {
-            let _ = writeln!(
-                report,
-                "\nNo metric moved by more than {tolerance} from {}.",
-                path.display()
-            );
-        } else {
-            let _ = writeln!(report, "\nMoved by more than {tolerance} from {}:", path.display());
-            for line in &moved {
-                let _ = writeln!(report, "  {line}");
-            }
+    let moved = match (&args.baseline, &baseline) {
+        (Some(path), Some(baseline)) => {
+            let moved = compare(baseline, &results, args.baseline_tolerance);
+            report.push_str(&moved_lines(&moved, path, args.baseline_tolerance));
+            moved
         }
-    }
+        _ => Vec::new(),
+    };
     let outcomes: Vec<&Outcome> = checks.iter().flat_map(|c| &c.outcomes).collect();
     let passed = outcomes.iter().filter(|o| o.status == Status::Pass).count();
-    let count =
-        |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
-    let _ = writeln!(
-        report,
-        "\nHolding: {passed} of {} in {}{}.",
-        count(outcomes.len(), "expectation", "expectations"),
-        count(checks.len(), "scenario", "scenarios"),
-        match files.len() - checks.len() {
-            0 => String::new(),
-            n => format!(" ({} without expectations)", count(n, "file", "files")),
-        }
-    );
+    report.push_str(&holding(passed, outcomes.len(), checks.len(), files.len()));
     crate::output::write_stdout(&report)?;
     Ok(if passed == outcomes.len() && moved.is_empty() {
         exit::OK
     } else {
         exit::EXPECTATIONS_FAILED
     })
+}
+
+/// What moved from the baseline at `path`, for the table.
+fn moved_lines(moved: &[String], path: &Path, tolerance: f64) -> String {
+    let mut s = String::new();
+    if moved.is_empty() {
+        let _ = writeln!(s, "\nNo metric moved by more than {tolerance} from {}.", path.display());
+    } else {
+        let _ = writeln!(s, "\nMoved by more than {tolerance} from {}:", path.display());
+        for line in moved {
+            let _ = writeln!(s, "  {line}");
+        }
+    }
+    s
+}
+
+/// The table's last line: `passed` of `expectations` holding in `checked` scenarios of
+/// `files` files.
+fn holding(passed: usize, expectations: usize, checked: usize, files: usize) -> String {
+    let count =
+        |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
+    format!(
+        "\nHolding: {passed} of {} in {}{}.\n",
+        count(expectations, "expectation", "expectations"),
+        count(checked, "scenario", "scenarios"),
+        match files - checked {
+            0 => String::new(),
+            n => format!(" ({} without expectations)", count(n, "file", "files")),
+        }
+    )
 }
 
 /// An earlier `--out` file.

@@ -168,25 +168,14 @@ pub fn check_file(
                 value = value.zip(other).map(|(a, b)| a - b);
                 cases = cases.min(other_cases);
             }
-            let status = match value {
-                _ if cases < e.min_cases => Status::InsufficientEvidence,
-                None => Status::InsufficientEvidence,
-                Some(v) if e.bounds.contains(v) => Status::Pass,
-                Some(_) => Status::Fail,
-            };
-            let problem = file.source().problem_at(&format!("expect[{idx}]"), "");
-            let location = problem.location.map_or_else(
-                || file.source().name().to_owned(),
-                |l| format!("{}:{}", l.file, l.line),
-            );
             Outcome {
                 name: e.name.clone().unwrap_or_else(|| describe(e, &subject(e))),
-                location,
+                location: location(file, idx),
                 value,
                 bound: e.bounds.to_string(),
                 cases,
                 min_cases: e.min_cases,
-                status,
+                status: status(e, value, cases),
             }
         })
         .collect();
@@ -201,6 +190,25 @@ pub fn check_file(
         outcomes,
         headline,
     }))
+}
+
+/// The verdict on `value` over `cases`: too few cases (or none, an undefined value) are never
+/// a pass.
+fn status(e: &Expectation, value: Option<f64>, cases: u64) -> Status {
+    match value {
+        _ if cases < e.min_cases => Status::InsufficientEvidence,
+        None => Status::InsufficientEvidence,
+        Some(v) if e.bounds.contains(v) => Status::Pass,
+        Some(_) => Status::Fail,
+    }
+}
+
+/// Where expectation `idx` of `file` is written: `file:line`.
+fn location(file: &ScenarioFile, idx: usize) -> String {
+    let problem = file.source().problem_at(&format!("expect[{idx}]"), "");
+    problem
+        .location
+        .map_or_else(|| file.source().name().to_owned(), |l| format!("{}:{}", l.file, l.line))
 }
 
 /// `sde_apd@2s of pvrcnn-like box`, `sde_ap in [0, 5) m of a box minus b box`.

@@ -8,7 +8,7 @@ use egolab_frames::NamedPair;
 use egolab_metrics::{Config, Evaluation, Frame, Report};
 use egolab_perception::Counts;
 use egolab_record::Recording;
-use egolab_scenario::{Detector, ScenarioFile};
+use egolab_scenario::{Detector, Preset, ScenarioFile};
 use egolab_sim::closed_loop::Outcomes;
 use rayon::prelude::*;
 
@@ -81,51 +81,7 @@ pub fn run(file: &ScenarioFile, options: RunOptions<'_>) -> Result<RunOutput, Ru
     let preset = options.detector.map(|d| file.read_preset(&d.preset)).transpose()?;
     let simulated: Vec<_> = (0..episodes)
         .into_par_iter()
-        .map(|episode_idx| -> Result<_, RunError> {
-            let (scenario, episode) = plan(file, seed, episode_idx)?;
-            let scenario = match options.detector.zip(preset.as_ref()) {
-                Some((detector, preset)) => {
-                    with_detector(&scenario, detector, preset, seed, episode_idx)?
-                }
-                None => scenario,
-            };
-            let (record, outcome, intents) =
-                match crate::closed_loop::run_closed_loop(&scenario, &episode) {
-                    Some(run) => {
-                        let found = crate::closed_loop::episode_outcomes(&scenario, &episode, &run);
-                        (run.record, Some(found), run.intents)
-                    }
-                    None => (episode.run(), None, Vec::new()),
-                };
-            let (frames, counts) = episode_frames(&scenario, &name, episode_idx, &episode, &record);
-            let config = Config::default();
-            let recording = (options.record == Some(episode_idx))
-                .then(|| {
-                    egolab_record::write_mcap(&Recording {
-                        episode: &episode,
-                        record: &record,
-                        frames: &frames,
-                        frame_steps: frame_steps(&scenario),
-                        ego_scale: config.ego_scale,
-                        intents: &intents,
-                    })
-                })
-                .transpose()
-                .map_err(RunError::Record)?;
-            let collisions: Vec<Collision> = record
-                .contacts
-                .iter()
-                .map(|(step, contact)| Collision {
-                    episode: episode_idx,
-                    t_s: *step as f64 * record.dt,
-                    between: (
-                        episode.actors[contact.a].id.clone(),
-                        episode.actors[contact.b].id.clone(),
-                    ),
-                })
-                .collect();
-            Ok((frames, collisions, recording, counts, outcome))
-        })
+        .map(|episode_idx| one_episode(file, &name, seed, episode_idx, options, preset.as_ref()))
         .collect::<Result<_, _>>()?;
     let config = Config::default();
     let mut evaluation =
@@ -138,11 +94,11 @@ pub fn run(file: &ScenarioFile, options: RunOptions<'_>) -> Result<RunOutput, Ru
         Ok((_, episode)) => episode.actors.iter().map(|a| a.id.clone()).collect(),
         Err(_) => Vec::new(),
     };
-    for (episode_frames, episode_collisions, episode_recording, counts, outcome) in simulated {
-        perception += counts;
-        all_outcomes.extend(outcome);
-        recording = recording.or(episode_recording);
-        for frame in &episode_frames {
+    for run in simulated {
+        perception += run.counts;
+        all_outcomes.extend(run.outcome);
+        recording = recording.or(run.recording);
+        for frame in &run.frames {
             for result in evaluation.add_frame(frame) {
                 pairs.push(NamedPair {
                     frame: frame.id().to_owned(),
@@ -151,8 +107,8 @@ pub fn run(file: &ScenarioFile, options: RunOptions<'_>) -> Result<RunOutput, Ru
                 });
             }
         }
-        frames.extend(episode_frames);
-        collisions.extend(episode_collisions);
+        frames.extend(run.frames);
+        collisions.extend(run.collisions);
     }
     Ok(RunOutput {
         name,
@@ -169,4 +125,65 @@ pub fn run(file: &ScenarioFile, options: RunOptions<'_>) -> Result<RunOutput, Ru
         actor_ids,
         preset: preset.as_ref().or(file.preset()).map(|p| p.origin().to_owned()),
     })
+}
+
+/// What one episode of a run produced.
+struct EpisodeRun {
+    frames: Vec<Frame>,
+    collisions: Vec<Collision>,
+    recording: Option<Vec<u8>>,
+    counts: Counts,
+    outcome: Option<Outcomes>,
+}
+
+/// Episode `episode_idx` of `file` (named `name`) planned, stepped (in closed loop, driven on
+/// what it perceives), turned into frames, and recorded if `options.record` names it;
+/// perceived by `options.detector` (whose preset is `preset`) instead of the file's model
+/// when there is one.
+fn one_episode(
+    file: &ScenarioFile,
+    name: &str,
+    seed: u64,
+    episode_idx: u64,
+    options: RunOptions<'_>,
+    preset: Option<&Preset>,
+) -> Result<EpisodeRun, RunError> {
+    let (scenario, episode) = plan(file, seed, episode_idx)?;
+    let scenario = match options.detector.zip(preset) {
+        Some((detector, preset)) => with_detector(&scenario, detector, preset, seed, episode_idx)?,
+        None => scenario,
+    };
+    let (record, outcome, intents) = match crate::closed_loop::run_closed_loop(&scenario, &episode)
+    {
+        Some(run) => {
+            let found = crate::closed_loop::episode_outcomes(&scenario, &episode, &run);
+            (run.record, Some(found), run.intents)
+        }
+        None => (episode.run(), None, Vec::new()),
+    };
+    let (frames, counts) = episode_frames(&scenario, name, episode_idx, &episode, &record);
+    let config = Config::default();
+    let recording = (options.record == Some(episode_idx))
+        .then(|| {
+            egolab_record::write_mcap(&Recording {
+                episode: &episode,
+                record: &record,
+                frames: &frames,
+                frame_steps: frame_steps(&scenario),
+                ego_scale: config.ego_scale,
+                intents: &intents,
+            })
+        })
+        .transpose()
+        .map_err(RunError::Record)?;
+    let collisions: Vec<Collision> = record
+        .contacts
+        .iter()
+        .map(|(step, contact)| Collision {
+            episode: episode_idx,
+            t_s: *step as f64 * record.dt,
+            between: (episode.actors[contact.a].id.clone(), episode.actors[contact.b].id.clone()),
+        })
+        .collect();
+    Ok(EpisodeRun { frames, collisions, recording, counts, outcome })
 }

@@ -250,7 +250,8 @@ impl Metric {
         Metric::ALL.into_iter().find(|m| m.name() == name)
     }
 
-    /// How a scenario file names it.
+    /// How a scenario file names it (docs/scenario-format.md, "`[[expect]]`", says what each
+    /// is and what its cases are).
     pub fn name(self) -> &'static str {
         use CompositionMetric as Comp;
         use Measure::{Iou, Sde};
@@ -285,7 +286,24 @@ impl Metric {
             Metric::Composition(Comp::Lon(Median)) => "lon_median",
             Metric::Composition(Comp::LatMaxShare) => "lat_max_share",
             Metric::MsdeBucket => "msde_bucket",
-            Metric::Fig3(f) => fig3_name(f),
+            Metric::Fig3(f) => {
+                use Coefficient::{Pearson, Spearman};
+                use Part::{Estimate, High, Low};
+                match (f.against, f.coefficient, f.part) {
+                    (Sde, Pearson, Estimate) => "fig3_msde_pearson",
+                    (Sde, Pearson, Low) => "fig3_msde_pearson_low",
+                    (Sde, Pearson, High) => "fig3_msde_pearson_high",
+                    (Sde, Spearman, Estimate) => "fig3_msde_spearman",
+                    (Sde, Spearman, Low) => "fig3_msde_spearman_low",
+                    (Sde, Spearman, High) => "fig3_msde_spearman_high",
+                    (Iou, Pearson, Estimate) => "fig3_miou_pearson",
+                    (Iou, Pearson, Low) => "fig3_miou_pearson_low",
+                    (Iou, Pearson, High) => "fig3_miou_pearson_high",
+                    (Iou, Spearman, Estimate) => "fig3_miou_spearman",
+                    (Iou, Spearman, Low) => "fig3_miou_spearman_low",
+                    (Iou, Spearman, High) => "fig3_miou_spearman_high",
+                }
+            }
         }
     }
 
@@ -325,89 +343,6 @@ impl Metric {
             (Metric::Ap(Ap { measure: Measure::Sde, weighted: true }), Sweep::Delta)
                 | (Metric::Ap(Ap { weighted: true, .. }), Sweep::Beta)
         )
-    }
-
-    /// What it is, and what its cases are (for docs and errors).
-    pub fn about(self) -> &'static str {
-        use CompositionMetric as Comp;
-        use Measure::{Iou, Sde};
-        use Statistic::{Mean, Median};
-        use Table1Cases::{FpFn, Tp};
-        match self {
-            Metric::Ap(Ap { measure: Sde, weighted: false }) => {
-                "SDE-AP at t, or in a distance bucket at t = 0"
-            }
-            Metric::Ap(Ap { measure: Sde, weighted: true }) => "SDE-APD at t",
-            Metric::Ap(Ap { measure: Iou, weighted: false }) => "IoU-AP, or in a distance bucket",
-            Metric::Ap(Ap { measure: Iou, weighted: true }) => "IoU-APD",
-            Metric::Collision(CollisionMetric::Cda) => "collision detection accuracy at t",
-            Metric::Collision(CollisionMetric::Miou) => "mean IoU of the collision cases at t",
-            Metric::Collision(CollisionMetric::Msde) => "mean SDE@t of the collision cases at t",
-            Metric::Collision(CollisionMetric::Tp) => "true-positive collision cases at t",
-            Metric::Collision(CollisionMetric::Fp) => "false-positive collision cases at t",
-            Metric::Collision(CollisionMetric::Fn) => "false-negative collision cases at t",
-            Metric::Table1(t) => match (t.cases, t.measure, t.statistic) {
-                (Tp, Iou, Mean) => "Table 1: mean IoU of the TP collision cases",
-                (Tp, Iou, Median) => "Table 1: median IoU of the TP collision cases",
-                (Tp, Sde, Mean) => "Table 1: mean SDE of the TP collision cases",
-                (Tp, Sde, Median) => "Table 1: median SDE of the TP collision cases",
-                (FpFn, Iou, Mean) => "Table 1: mean IoU of the FP and FN cases",
-                (FpFn, Iou, Median) => "Table 1: median IoU of the FP and FN cases",
-                (FpFn, Sde, Mean) => "Table 1: mean SDE of the FP and FN cases",
-                (FpFn, Sde, Median) => "Table 1: median SDE of the FP and FN cases",
-            },
-            Metric::Composition(Comp::Sde(Mean)) => "mean SDE of the known pairs at t = 0",
-            Metric::Composition(Comp::Sde(Median)) => "median SDE of the known pairs at t = 0",
-            Metric::Composition(Comp::Lat(Mean)) => "mean |SDE_lat| of the known pairs at t = 0",
-            Metric::Composition(Comp::Lat(Median)) => {
-                "median |SDE_lat| of the known pairs at t = 0"
-            }
-            Metric::Composition(Comp::Lon(Mean)) => "mean |SDE_lon| of the known pairs at t = 0",
-            Metric::Composition(Comp::Lon(Median)) => {
-                "median |SDE_lon| of the known pairs at t = 0"
-            }
-            Metric::Composition(Comp::LatMaxShare) => {
-                "share of the known pairs whose |SDE_lat| is the larger"
-            }
-            Metric::MsdeBucket => "Table 2: mean SDE at t = 0 of the known pairs",
-            Metric::Fig3(f) => match (f.against, f.coefficient, f.part) {
-                (_, _, Part::Low) => "its 95% bootstrap interval's lower end",
-                (_, _, Part::High) => "its 95% bootstrap interval's upper end",
-                (Sde, Coefficient::Pearson, Part::Estimate) => {
-                    "Fig. 3: Pearson r of mSDE@t with CDA over t"
-                }
-                (Sde, Coefficient::Spearman, Part::Estimate) => {
-                    "Fig. 3: Spearman rho of mSDE@t with CDA over t"
-                }
-                (Iou, Coefficient::Pearson, Part::Estimate) => {
-                    "Fig. 3: Pearson r of mIoU with CDA over t"
-                }
-                (Iou, Coefficient::Spearman, Part::Estimate) => {
-                    "Fig. 3: Spearman rho of mIoU with CDA over t"
-                }
-            },
-        }
-    }
-}
-
-/// `fig3_msde_pearson`, `fig3_miou_spearman_low`, ...
-fn fig3_name(f: Fig3Metric) -> &'static str {
-    use Coefficient::{Pearson, Spearman};
-    use Measure::{Iou, Sde};
-    use Part::{Estimate, High, Low};
-    match (f.against, f.coefficient, f.part) {
-        (Sde, Pearson, Estimate) => "fig3_msde_pearson",
-        (Sde, Pearson, Low) => "fig3_msde_pearson_low",
-        (Sde, Pearson, High) => "fig3_msde_pearson_high",
-        (Sde, Spearman, Estimate) => "fig3_msde_spearman",
-        (Sde, Spearman, Low) => "fig3_msde_spearman_low",
-        (Sde, Spearman, High) => "fig3_msde_spearman_high",
-        (Iou, Pearson, Estimate) => "fig3_miou_pearson",
-        (Iou, Pearson, Low) => "fig3_miou_pearson_low",
-        (Iou, Pearson, High) => "fig3_miou_pearson_high",
-        (Iou, Spearman, Estimate) => "fig3_miou_spearman",
-        (Iou, Spearman, Low) => "fig3_miou_spearman_low",
-        (Iou, Spearman, High) => "fig3_miou_spearman_high",
     }
 }
 
@@ -524,5 +459,17 @@ mod tests {
         assert!(listed.to_string().starts_with("sde_ap, sde_apd, iou_ap, iou_apd, cda, "));
         let classes = Names { names: Class::ALL.iter().map(|c| c.name()), last: " or " };
         assert_eq!(classes.to_string(), "vehicle, cyclist or pedestrian");
+    }
+
+    /// docs/scenario-format.md says what each metric is: every name is in its table (the
+    /// Fig. 3 interval ends as `_low` and `_high` after their estimate's name).
+    #[test]
+    fn the_scenario_format_documents_every_metric() {
+        let docs = include_str!("../../../../docs/scenario-format.md");
+        let table = &docs[docs.find("| metric | at | bucket |").expect("the metric table")..];
+        for m in Metric::ALL {
+            let name = m.name().trim_end_matches("_low").trim_end_matches("_high");
+            assert!(table.contains(&format!("`{name}`")), "{name}");
+        }
     }
 }

@@ -333,35 +333,7 @@ pub fn study(inputs: &[StudyInput<'_>], options: StudyOptions<'_>) -> Result<Stu
         }
         let per_episode: Vec<(EpisodeResult, Option<closed::EpisodeOutcomes>)> = (0..episodes)
             .into_par_iter()
-            .map(|episode_idx| -> Result<_, RunError> {
-                let (scenario, episode) = plan(file, seed, episode_idx)?;
-                let record = episode.run();
-                let mut out = Vec::with_capacity(presets.len());
-                for (idx, (detector, preset)) in presets.iter().enumerate() {
-                    let scenario = with_detector(&scenario, detector, preset, seed, episode_idx)?;
-                    out.push(episode::perceive_and_score(
-                        &scenario,
-                        &file.name(),
-                        episode_idx,
-                        &episode,
-                        &record,
-                        episode::Scoring {
-                            configuration: idx,
-                            box_iou: idx == 0,
-                            sweeps: detector.shape == ShapeKind::Box,
-                            records: options.records,
-                        },
-                    ));
-                }
-                let closed = options
-                    .closed_loop
-                    .then(|| closed::episode(file, &scenario, &presets, seed, episode_idx))
-                    .transpose()?;
-                if let Some(progress) = options.progress {
-                    progress();
-                }
-                Ok((out, closed))
-            })
+            .map(|episode_idx| one_episode(file, seed, episode_idx, &presets, &options))
             .collect::<Result<_, _>>()?;
         for (episode, closed) in per_episode {
             for (result, part) in results.iter_mut().zip(episode) {
@@ -391,6 +363,45 @@ pub fn study(inputs: &[StudyInput<'_>], options: StudyOptions<'_>) -> Result<Stu
         episodes: total,
         closed_loop,
     })
+}
+
+/// Episode `episode_idx` of `file` simulated once and perceived and scored by every
+/// configuration (`presets`, in the study's order), and with `options.closed_loop` driven again
+/// by each.
+fn one_episode(
+    file: &ScenarioFile,
+    seed: u64,
+    episode_idx: u64,
+    presets: &[(Detector, Preset)],
+    options: &StudyOptions<'_>,
+) -> Result<(EpisodeResult, Option<closed::EpisodeOutcomes>), RunError> {
+    let (scenario, episode) = plan(file, seed, episode_idx)?;
+    let record = episode.run();
+    let mut out = Vec::with_capacity(presets.len());
+    for (idx, (detector, preset)) in presets.iter().enumerate() {
+        let scenario = with_detector(&scenario, detector, preset, seed, episode_idx)?;
+        out.push(episode::perceive_and_score(
+            &scenario,
+            &file.name(),
+            episode_idx,
+            &episode,
+            &record,
+            episode::Scoring {
+                configuration: idx,
+                box_iou: idx == 0,
+                sweeps: detector.shape == ShapeKind::Box,
+                records: options.records,
+            },
+        ));
+    }
+    let closed = options
+        .closed_loop
+        .then(|| closed::episode(file, &scenario, presets, seed, episode_idx))
+        .transpose()?;
+    if let Some(progress) = options.progress {
+        progress();
+    }
+    Ok((out, closed))
 }
 
 /// The evaluation of an empty configuration.
