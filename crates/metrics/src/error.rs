@@ -75,3 +75,32 @@ pub enum MetricsError {
     #[error("cannot merge evaluations made with different settings")]
     ConfigMismatch,
 }
+
+/// Every rule a frame breaks, in the order [`Frame::new`](crate::Frame::new) checks them (it
+/// reports them all, not only the first).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrameErrors(pub Vec<MetricsError>);
+
+/// The problems, `; `-separated.
+impl std::fmt::Display for FrameErrors {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        for (idx, error) in self.0.iter().enumerate() {
+            if idx > 0 {
+                f.write_str("; ")?;
+            }
+            write!(f, "{error}")?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for FrameErrors {}
+
+impl IntoIterator for FrameErrors {
+    type Item = MetricsError;
+    type IntoIter = std::vec::IntoIter<MetricsError>;
+
+    fn into_iter(self) -> Self::IntoIter {
+        self.0.into_iter()
+    }
+}

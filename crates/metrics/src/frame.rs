@@ -4,7 +4,7 @@
 //! crate turns JSON into them. [`Frame::new`] checks the cross-field rules (times, links
 //! between detections and ground truth), so that the evaluation cannot fail afterwards.
 
-use crate::MetricsError;
+use crate::{FrameErrors, MetricsError};
 use egolab_geom::{Box2, PointSet, Polygon, Pose2, Vec2};
 
 /// A pose at an evaluation time.
@@ -132,7 +132,7 @@ impl Frame {
         ego: Ego,
         ground_truth: Vec<GroundTruth>,
         detections: Vec<Detection>,
-    ) -> Result<Frame, Vec<MetricsError>> {
+    ) -> Result<Frame, FrameErrors> {
         let mut problems = Vec::new();
         if !(ego.length_m.is_finite() && ego.length_m >= 0.0) {
             problems.push(MetricsError::EgoSize { field: "length", value: ego.length_m });
@@ -175,7 +175,7 @@ impl Frame {
         if problems.is_empty() {
             Ok(Frame { id, ego, ground_truth, detections })
         } else {
-            Err(problems)
+            Err(FrameErrors(problems))
         }
     }
 

@@ -47,7 +47,7 @@ pub use collision::{
     CaseStats, CollisionAccumulator, CollisionCase, CollisionSummary, Table1, table1,
 };
 pub use config::{Config, DistanceBucket, IouRegion};
-pub use error::MetricsError;
+pub use error::{FrameErrors, MetricsError};
 pub use evaluate::{Evaluation, NO_CLASS, PairAtTime, PairResult, TimeKey};
 pub use exact_sum::ExactSum;
 pub use frame::{Boundary, Detection, DetectionShape, Ego, Frame, GroundTruth, TimedPose};

@@ -38,6 +38,35 @@ impl FieldProblem {
     }
 }
 
+/// Every problem at a field path found by one check (the simulator's planning reports them
+/// all, not only the first).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FieldProblems(pub Vec<FieldProblem>);
+
+/// The problems, `; `-separated.
+impl fmt::Display for FieldProblems {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (idx, problem) in self.0.iter().enumerate() {
+            if idx > 0 {
+                f.write_str("; ")?;
+            }
+            write!(f, "{problem}")?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for FieldProblems {}
+
+impl IntoIterator for FieldProblems {
+    type Item = FieldProblem;
+    type IntoIter = std::vec::IntoIter<FieldProblem>;
+
+    fn into_iter(self) -> Self::IntoIter {
+        self.0.into_iter()
+    }
+}
+
 /// One problem with a scenario file.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Problem {

@@ -48,7 +48,7 @@ pub use actor::{
 };
 pub use closed_loop::{FollowsEgo, Idm, Mode, Planner};
 pub use draw::Draw;
-pub use error::{FieldProblem, Location, Problem, ScenarioError};
+pub use error::{FieldProblem, FieldProblems, Location, Problem, ScenarioError};
 pub use expect::{
     Ap, BETAS, BUCKETS, Bounds, Bucket, Buckets, Class, Coefficient, CollisionMetric,
     CompositionMetric, DELTAS, Expectation, Fig3Metric, Measure, Metric, Names, Part, Reading, Row,

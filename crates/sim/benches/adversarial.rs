@@ -29,7 +29,7 @@ fn plan(file: &ScenarioFile) -> usize {
     let scenario = file.resolve(Draw::Lower).expect("valid before planning");
     match Episode::new(&scenario, 0, 0) {
         Ok(_) => 0,
-        Err(problems) => file.source().problems_at(problems).len(),
+        Err(problems) => file.source().problems_at(problems.0).len(),
     }
 }
 

@@ -9,10 +9,10 @@ use crate::record::Record;
 use crate::road::RoadMap;
 use crate::world::World;
 use egolab_geom::{Pose2, Vec2};
-use egolab_scenario::FieldProblem;
 use egolab_scenario::{
     Behaviour, EgoMotion, Limits, Mode, Planner, Scenario, Vehicle, draw, whole_multiple,
 };
+use egolab_scenario::{FieldProblem, FieldProblems};
 
 /// A road user: its body and its planned motion.
 #[derive(Clone, Debug)]
@@ -75,17 +75,17 @@ impl Episode {
     /// Plan episode `episode` of `scenario` (resolved for that episode), seeded with `seed`.
     /// The world runs to `timing.duration + timing.eval_horizon`, so that every perception
     /// frame has its future poses.
-    pub fn new(scenario: &Scenario, seed: u64, episode: u64) -> Result<Episode, Vec<FieldProblem>> {
+    pub fn new(scenario: &Scenario, seed: u64, episode: u64) -> Result<Episode, FieldProblems> {
         let timing = scenario.timing;
         let end = timing.duration + timing.eval_horizon;
         let steps = whole_multiple(end, timing.dt).ok_or_else(|| {
-            vec![FieldProblem::new(
+            FieldProblems(vec![FieldProblem::new(
                 "timing.duration",
                 format!(
                     "{end} s (duration plus eval_horizon) is not a whole number of {} s steps",
                     timing.dt
                 ),
-            )]
+            )])
         })?;
         let horizon = steps as f64 * timing.dt;
         let road = RoadMap::new(&scenario.road);
@@ -99,7 +99,8 @@ impl Episode {
         };
         let mut problems = Vec::new();
         let mut actors = Vec::new();
-        let ego_outline = outline(&scenario.ego.vehicle, "ego.vehicle").map_err(|p| vec![p])?;
+        let ego_outline =
+            outline(&scenario.ego.vehicle, "ego.vehicle").map_err(|p| FieldProblems(vec![p]))?;
         let closed = scenario.mode == Mode::ClosedLoop;
         match ego_motion(scenario, &road, &ego_outline, horizon) {
             Ok(motion) => actors.push(Actor { id: "ego".to_owned(), outline: ego_outline, motion }),
@@ -153,7 +154,7 @@ impl Episode {
                 closed_loop,
             })
         } else {
-            Err(problems)
+            Err(FieldProblems(problems))
         }
     }
 
