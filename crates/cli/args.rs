@@ -401,13 +401,8 @@ impl Edges {
 /// `0,5,10,20,40`, as `--buckets` takes them.
 impl std::fmt::Display for Edges {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        for (idx, edge) in self.0.iter().enumerate() {
-            if idx > 0 {
-                f.write_str(",")?;
-            }
-            write!(f, "{edge}")?;
-        }
-        Ok(())
+        let edges: Vec<String> = self.0.iter().map(f64::to_string).collect();
+        f.write_str(&edges.join(","))
     }
 }
 

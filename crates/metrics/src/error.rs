@@ -84,13 +84,8 @@ pub struct FrameErrors(pub Vec<MetricsError>);
 /// The problems, `; `-separated.
 impl std::fmt::Display for FrameErrors {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        for (idx, error) in self.0.iter().enumerate() {
-            if idx > 0 {
-                f.write_str("; ")?;
-            }
-            write!(f, "{error}")?;
-        }
-        Ok(())
+        let errors: Vec<String> = self.0.iter().map(MetricsError::to_string).collect();
+        f.write_str(&errors.join("; "))
     }
 }
 

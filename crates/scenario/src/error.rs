@@ -46,13 +46,8 @@ pub struct FieldProblems(pub Vec<FieldProblem>);
 /// The problems, `; `-separated.
 impl fmt::Display for FieldProblems {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        for (idx, problem) in self.0.iter().enumerate() {
-            if idx > 0 {
-                f.write_str("; ")?;
-            }
-            write!(f, "{problem}")?;
-        }
-        Ok(())
+        let problems: Vec<String> = self.0.iter().map(FieldProblem::to_string).collect();
+        f.write_str(&problems.join("; "))
     }
 }
 

@@ -324,7 +324,7 @@ pub fn study(inputs: &[StudyInput<'_>], options: StudyOptions<'_>) -> Result<Stu
                 file.read_preset(&c.preset).map(|preset| (detector, preset))
             })
             .collect::<Result<_, _>>()?;
-        for ((detector, preset), _) in presets.iter().zip(configurations) {
+        for (detector, preset) in &presets {
             let origin =
                 PresetOrigin { name: detector.preset.clone(), origin: preset.origin().to_owned() };
             if !presets_read.contains(&origin) {
