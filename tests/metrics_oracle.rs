@@ -229,4 +229,28 @@ fn eval_agrees_with_an_independent_implementation_under_other_settings() {
         &["--iou-region", "box", "--interp", "101"],
         &json!({"iou_region": "box", "interp": "101"}),
     );
+    let checked = agree(
+        "oracle-collision-box",
+        18..=21,
+        &["--collision-truth", "box"],
+        &json!({"collision_truth": "box"}),
+    );
+    assert!(checked > 200, "only {checked} pairs compared");
+    // The option must change something on these files, or the agreement above proves nothing.
+    let dir = scratch("oracle-collision-box-differs");
+    let file = dir.join("frames.json");
+    std::fs::write(&file, serde_json::to_string(&frames_file(18, 40)).unwrap()).unwrap();
+    let truths = |flags: &[&str]| -> Vec<bool> {
+        let mut args = vec!["eval", file.to_str().unwrap(), "--json"];
+        args.extend_from_slice(flags);
+        let out: Value = serde_json::from_slice(&egolab(&dir, &args).stdout).unwrap();
+        let pairs = out["pairs"].as_array().unwrap().iter();
+        pairs
+            .flat_map(|p| p["by_t"].as_array().unwrap().iter())
+            .map(|c| c["gt_collision"].as_bool().unwrap())
+            .collect()
+    };
+    let (boundary, boxes) = (truths(&[]), truths(&["--collision-truth", "box"]));
+    let differ = boundary.iter().zip(&boxes).filter(|(a, b)| a != b).count();
+    assert!(differ > 0, "box and boundary truth agree on all {} cases", boxes.len());
 }

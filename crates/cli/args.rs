@@ -1,7 +1,7 @@
 //! The command line.
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use egolab_metrics::{Config, DistanceBucket, Interp, IouRegion};
+use egolab_metrics::{CollisionTruth, Config, DistanceBucket, Interp, IouRegion};
 use std::path::PathBuf;
 
 /// egolab: is your 3D detector good where it matters for the car?
@@ -355,6 +355,15 @@ pub struct MetricArgs {
     /// Regions IoU compares: true boundaries (default) or boxes, as the paper's IoU.
     #[arg(long = "iou-region", value_enum, default_value_t = Config::default().iou_region.into())]
     pub iou_region: IouRegionArg,
+    /// Ground-truth shape of the collision test: the true boundary (default) or the box, as
+    /// the paper's supplement computed its Table 1 (metrics.md, exact rule 17). SDE, IoU and
+    /// the predicted collision do not change.
+    #[arg(
+        long = "collision-truth",
+        value_enum,
+        default_value_t = Config::default().collision_truth.into()
+    )]
+    pub collision_truth: CollisionTruthArg,
     /// Area under the precision-recall curve: every recall step, or 101 points.
     #[arg(long, value_enum, default_value_t = Config::default().interp.into())]
     pub interp: InterpArg,
@@ -373,6 +382,14 @@ pub enum IouRegionArg {
     /// Ground-truth boundary polygons and detection polygons where given, else boxes.
     Boundary,
     /// Boxes wherever there is one.
+    Box,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum CollisionTruthArg {
+    /// The ground truth's boundary (polygon or points), else its box.
+    Boundary,
+    /// The ground truth's box, moved with the object.
     Box,
 }
 
@@ -411,6 +428,15 @@ impl From<IouRegion> for IouRegionArg {
         match region {
             IouRegion::Boundary => IouRegionArg::Boundary,
             IouRegion::Box => IouRegionArg::Box,
+        }
+    }
+}
+
+impl From<CollisionTruth> for CollisionTruthArg {
+    fn from(truth: CollisionTruth) -> CollisionTruthArg {
+        match truth {
+            CollisionTruth::Boundary => CollisionTruthArg::Boundary,
+            CollisionTruth::Box => CollisionTruthArg::Box,
         }
     }
 }

@@ -1,11 +1,13 @@
 //! `egolab eval` and `egolab validate`.
 
-use crate::args::{EvalArgs, InterpArg, IouRegionArg, MetricArgs};
+use crate::args::{CollisionTruthArg, EvalArgs, InterpArg, IouRegionArg, MetricArgs};
 use crate::exit::{self, BadInput};
 use crate::{output, summary};
 use anyhow::Context;
 use egolab_frames::{NamedPair, read_frames_with};
-use egolab_metrics::{Config, DistanceBucket, Evaluation, Frame, Interp, IouRegion};
+use egolab_metrics::{
+    CollisionTruth, Config, DistanceBucket, Evaluation, Frame, Interp, IouRegion,
+};
 use std::io::Read;
 use std::path::Path;
 
@@ -20,6 +22,10 @@ fn config(args: &MetricArgs) -> anyhow::Result<Config> {
         iou_region: match args.iou_region {
             IouRegionArg::Boundary => IouRegion::Boundary,
             IouRegionArg::Box => IouRegion::Box,
+        },
+        collision_truth: match args.collision_truth {
+            CollisionTruthArg::Boundary => CollisionTruth::Boundary,
+            CollisionTruthArg::Box => CollisionTruth::Box,
         },
         interp: match args.interp {
             InterpArg::AllPoint => Interp::AllPoint,

@@ -5,7 +5,7 @@ It is deliberately naive (every vertex scanned, every shape moved point by point
 areas and intersection tests), so that it shares no code or shortcut with the Rust crates.
 Usage: python metrics_reference.py FRAMES.json [SETTINGS_JSON] > METRICS.json, where the
 optional settings are {"delta", "beta", "gate", "dmin", "iou_thr", "ego_scale", "iou_region",
-"interp"} (any subset; the defaults are metrics.md's).
+"collision_truth", "interp"} (any subset; the defaults are metrics.md's).
 """
 import json
 import math
@@ -21,6 +21,7 @@ DMIN = SETTINGS.get("dmin", 1.0)
 IOU_THR = SETTINGS.get("iou_thr", 0.7)
 EGO_SCALE = SETTINGS.get("ego_scale", 0.8)
 IOU_REGION = SETTINGS.get("iou_region", "boundary")
+COLLISION_TRUTH = SETTINGS.get("collision_truth", "boundary")
 INTERP = SETTINGS.get("interp", "all-point")
 BUCKETS = [(0.0, 5.0), (5.0, 10.0), (10.0, 20.0), (20.0, 40.0)]
 
@@ -294,7 +295,11 @@ def main():
                 gp, pp = apply(m, gt_pts[g][0]), apply(m, det_pts[d][0])
                 lat, lon, s = sde(gp, pp, e)
                 ego_box = corners({"x": e["x"], "y": e["y"], "theta": e["theta"], "length": ego["length"], "width": ego["width"]}, EGO_SCALE)
-                gc = collides(gp, gt_pts[g][1], ego_box)
+                if COLLISION_TRUTH == "box":
+                    # Rule 17: the ground truth's box corners, moved like its shape.
+                    gc = collides(apply(m, corners(gts[g]["box"])), True, ego_box)
+                else:
+                    gc = collides(gp, gt_pts[g][1], ego_box)
                 pc = collides(pp, det_pts[d][1], ego_box)
                 by_t.append({"t": e["t"], "sde": s, "sde_lat": lat, "sde_lon": lon, "gt_collision": gc, "pred_collision": pc})
                 c = col[e["t"]]
@@ -325,7 +330,8 @@ def main():
     out = {
         "format": "egolab.metrics/1",
         "config": dict({"delta": DELTA, "beta": BETA, "gate": GATE, "dmin": DMIN, "iou_thr": IOU_THR, "ego_scale": EGO_SCALE},
-                       **({"iou_region": "box"} if IOU_REGION == "box" else {}), **({"interp": "101"} if INTERP == "101" else {})),
+                       **({"iou_region": "box"} if IOU_REGION == "box" else {}),
+                       **({"collision_truth": "box"} if COLLISION_TRUTH == "box" else {}), **({"interp": "101"} if INTERP == "101" else {})),
         "pairs": pairs_out,
         "ap": {
             "sde_ap": zero[0], "sde_apd": zero[1], "iou_ap": iou_r[0], "iou_apd": iou_r[1],

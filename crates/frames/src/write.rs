@@ -1,7 +1,7 @@
 //! Writing `egolab.metrics/1` (shared/spec/metrics-output.md): keys exactly as specified, in
 //! the order of its example, undefined values as `null`, floats in shortest round-trip form.
 
-use egolab_metrics::{Config, Interp, IouRegion, PairResult, Report};
+use egolab_metrics::{CollisionTruth, Config, Interp, IouRegion, PairResult, Report};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -41,6 +41,8 @@ struct ConfigOut {
     ego_scale: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
     iou_region: Option<&'static str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    collision_truth: Option<&'static str>,
     #[serde(skip_serializing_if = "Option::is_none")]
     interp: Option<&'static str>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -141,6 +143,7 @@ fn config_out(config: &Config) -> ConfigOut {
         iou_thr: config.iou_thr,
         ego_scale: config.ego_scale,
         iou_region: (config.iou_region != IouRegion::Boundary).then_some("box"),
+        collision_truth: (config.collision_truth != CollisionTruth::Boundary).then_some("box"),
         interp: (config.interp != Interp::AllPoint).then_some("101"),
         buckets: (config.buckets != defaults.buckets)
             .then(|| config.buckets.iter().map(|b| [b.min_m, b.max_m]).collect()),

@@ -14,6 +14,18 @@ pub enum IouRegion {
     Box,
 }
 
+/// Which ground-truth shape the collision test uses (metrics.md, exact rule 17).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum CollisionTruth {
+    /// The ground truth's boundary, else its box (exact rule 1). The default.
+    #[default]
+    Boundary,
+    /// The ground truth's box corners, moved by its rigid motion: the protocol the paper's
+    /// supplement gives for its Table 1 (its Table 6 repeats it with contours). Only the
+    /// ground-truth side changes; SDE, IoU and the predicted collision are as before.
+    Box,
+}
+
 /// A distance bucket `[min_m, max_m)` of Euclidean centre distance to the ego.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DistanceBucket {
@@ -48,6 +60,8 @@ pub struct Config {
     pub ego_scale: f64,
     /// IoU regions (default: boundaries).
     pub iou_region: IouRegion,
+    /// The ground-truth shape of the collision test (default: its boundary).
+    pub collision_truth: CollisionTruth,
     /// PR-curve area (default: all-point).
     pub interp: Interp,
     /// Distance breakdowns (default [0,5), [5,10), [10,20), [20,40) m).
@@ -65,6 +79,7 @@ impl Default for Config {
             iou_thr: 0.7,
             ego_scale: 0.8,
             iou_region: IouRegion::Boundary,
+            collision_truth: CollisionTruth::Boundary,
             interp: Interp::AllPoint,
             buckets: vec![
                 bucket(0.0, 5.0),

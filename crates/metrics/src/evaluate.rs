@@ -168,8 +168,9 @@ impl Evaluation {
                 };
                 let sde = Sde { lat: gt_at.sd.lat - pred_sd.lat, lon: gt_at.sd.lon - pred_sd.lon };
                 let gt_collision = *gt_at.collision.get_or_init(|| {
-                    !ego_reach.separates(&gt_at.sd)
-                        && pf.gts[pair.gt_idx].shape.collides(&gt_at.motion, &ego_box)
+                    let (truth, same_as_sde) = pf.gts[pair.gt_idx].collision_shape();
+                    !(same_as_sde && ego_reach.separates(&gt_at.sd))
+                        && truth.collides(&gt_at.motion, &ego_box)
                 });
                 let pred_collision =
                     !ego_reach.separates(&pred_sd) && det.shape.collides(&gt_at.motion, &ego_box);

@@ -46,7 +46,7 @@ pub use ap::{ApAccumulator, ApPair, Interp};
 pub use collision::{
     CaseStats, CollisionAccumulator, CollisionCase, CollisionSummary, Table1, table1,
 };
-pub use config::{Config, DistanceBucket, IouRegion};
+pub use config::{CollisionTruth, Config, DistanceBucket, IouRegion};
 pub use error::{FrameErrors, MetricsError};
 pub use evaluate::{Evaluation, NO_CLASS, PairAtTime, PairResult, TimeKey};
 pub use exact_sum::ExactSum;

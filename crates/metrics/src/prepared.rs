@@ -2,7 +2,7 @@
 
 use crate::frame::{Boundary, Detection, Frame, GroundTruth};
 use crate::support_distance::{EgoAxes, SupportDistances, support_distances};
-use crate::{Config, IouRegion};
+use crate::{CollisionTruth, Config, IouRegion};
 use egolab_geom::{
     Box2, ConvexHull, Region, RigidMotion, SolidBox, Vec2, iou, points_intersect_box,
     ring_intersects_box,
@@ -88,6 +88,9 @@ impl<'a> Shape<'a> {
 pub(crate) struct PreparedGt<'a> {
     pub(crate) gt: &'a GroundTruth,
     pub(crate) shape: Shape<'a>,
+    /// The box's shape when the collision test uses the box but SDE the boundary
+    /// (`collision_truth = "box"`, exact rule 17); `None`: the collision test uses `shape`.
+    box_for_collision: Option<Shape<'a>>,
     motions: Vec<RigidMotion>,
     region: Region<'a>,
 }
@@ -105,7 +108,25 @@ impl<'a> PreparedGt<'a> {
             (IouRegion::Boundary, Some(Boundary::Polygon(p))) => Region::Polygon(p),
             _ => Region::Box(&gt.bbox),
         };
-        PreparedGt { gt, shape: Shape::new(gt.boundary.as_ref(), Some(&gt.bbox)), motions, region }
+        let box_for_collision = (config.collision_truth == CollisionTruth::Box
+            && gt.boundary.is_some())
+        .then(|| Shape::new(None, Some(&gt.bbox)));
+        PreparedGt {
+            gt,
+            shape: Shape::new(gt.boundary.as_ref(), Some(&gt.bbox)),
+            box_for_collision,
+            motions,
+            region,
+        }
+    }
+
+    /// The shape the ground-truth collision test uses, and whether it is `shape` (whose
+    /// support distances are then known and may reject cheaply).
+    pub(crate) fn collision_shape(&self) -> (&Shape<'a>, bool) {
+        match &self.box_for_collision {
+            Some(bbox) => (bbox, false),
+            None => (&self.shape, true),
+        }
     }
 
     /// The motion to ego time index `k`, if the object is alive then.

@@ -1,10 +1,11 @@
 //! Whole-evaluation cases worked out by hand: APD weights and the d_min clamp, the closed
 //! gate, tie rules, detections moving with their anchor (SDE-AP@t), classes and buckets.
 
+use egolab_geom::Polygon;
 use egolab_geom::{Box2, Pose2, Vec2};
 use egolab_metrics::{
-    Config, Detection, DetectionShape, Ego, Evaluation, Frame, GroundTruth, NO_CLASS, Report,
-    TimedPose,
+    Boundary, CollisionTruth, Config, Detection, DetectionShape, Ego, Evaluation, Frame,
+    GroundTruth, NO_CLASS, Report, TimedPose,
 };
 
 fn bx(x: f64, y: f64, length: f64, width: f64) -> Box2 {
@@ -172,6 +173,42 @@ fn collisions_with_the_scaled_ego_box() {
     assert_eq!((c.tp, c.fp, c.fn_, c.cda), (0, 0, 1, Some(0.0)));
     assert!((c.msde.unwrap() - 0.1).abs() < 1e-12);
     assert_eq!(r.table1.tp.sde_mean, None);
+}
+
+#[test]
+fn collision_truth_box_tests_the_ground_truth_box_and_nothing_else() {
+    // Ego 4 x 2 at the origin, scaled by 1.8: x up to 3.6. The object's box 2 x 2 at (4.5, 0)
+    // spans x 3.5..5.5 and reaches into the scaled box; its boundary, a square x 3.8..5.2,
+    // y -0.7..0.7, stays 0.2 m clear. The detection, the boundary's square itself, does not
+    // collide. Boundary truth: TN (no case). Box truth: FN, with SDE@0 = 3.8 - 3.8 = 0: the
+    // SDE (boundary against detection) is unchanged, only the truth side of the test moved.
+    let square = |x0: f64, x1: f64| {
+        Polygon::new(&[
+            Vec2::new(x0, -0.7),
+            Vec2::new(x1, -0.7),
+            Vec2::new(x1, 0.7),
+            Vec2::new(x0, 0.7),
+        ])
+        .unwrap()
+    };
+    let mut truth = gt("car", bx(4.5, 0.0, 2.0, 2.0), &[]);
+    truth.boundary = Some(Boundary::Polygon(square(3.8, 5.2)));
+    let detection = Detection {
+        score: 0.9,
+        shape: DetectionShape::Boundary(Boundary::Polygon(square(3.8, 5.2))),
+        object: Some(0),
+        class: None,
+    };
+    let frame =
+        Frame::new("f".into(), ego(&[(0.0, 0.0, 0.0)]), vec![truth], vec![detection]).unwrap();
+    let boundary = run(Config::default(), std::slice::from_ref(&frame));
+    let c = boundary.collision_by_t[0].summary;
+    assert_eq!((c.tp, c.fp, c.fn_), (0, 0, 0));
+    let config = Config { collision_truth: CollisionTruth::Box, ..Config::default() };
+    let boxed = run(config, &[frame]);
+    let c = boxed.collision_by_t[0].summary;
+    assert_eq!((c.tp, c.fp, c.fn_, c.cda), (0, 0, 1, Some(0.0)));
+    assert_eq!(c.msde, Some(0.0));
 }
 
 #[test]

@@ -1,15 +1,17 @@
 //! One frame's detections for a perception model.
 
-use crate::box_model::{Scored, error_scale, noisy_box};
+use crate::box_model::{Detected, Draws, ObjectDraws, Scored, beside, error_scale, noisy_box};
 use crate::cvc::cvc;
 use crate::starpoly::noisy_star;
 use crate::starpoly_fit::fit;
 use crate::starpoly_loss::LossWeights;
-use crate::view::FrameView;
+use crate::track::{COMPONENTS, Tracks};
+use crate::view::{FrameView, ObjectView};
 use egolab_geom::{Box2, Vec2};
 use egolab_metrics::{Boundary, Detection, DetectionShape};
 use egolab_scenario::{DetectorParams, PerceptionModel, ShapeKind, draw};
 use rand_chacha::ChaCha8Rng;
+use std::borrow::Cow;
 
 /// What the report counts about a run's perception.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -27,17 +29,38 @@ impl std::ops::AddAssign for Counts {
     }
 }
 
+/// Where one frame's detector draws its randomness.
+pub struct Noise<'a> {
+    /// The frame's stream: each object's miss, fresh box errors and score, in object order,
+    /// then the clutter.
+    pub frame: &'a mut ChaCha8Rng,
+    /// The seed, episode and frame index that key each object's own stream for this frame
+    /// (`perception/{frame}/object/{track}`): the structural errors and the false positives
+    /// beside it.
+    pub keys: (u64, u64, usize),
+    /// The persistent part of each object's errors, carried from frame to frame.
+    pub tracks: &'a mut Tracks,
+}
+
+impl Noise<'_> {
+    fn object_stream(&self, track: usize) -> ChaCha8Rng {
+        let (seed, episode, frame) = self.keys;
+        draw::stream(seed, episode, &format!("perception/{frame}/object/{track}"))
+    }
+}
+
 /// The detections of `view` under `model` (`params`: its preset, for a detector).
 ///
 /// # Choices
-/// False positives are boxes of a mid-size car (4.5 x 1.9 m) anywhere within the sensor's
-/// range, reported as boxes whatever the representation (they have no points of their own).
-/// A StarPoly detection reports its box too (`DetectionShape::Both`), as does a CVC one.
+/// Clutter false positives are boxes of a mid-size car (4.5 x 1.9 m) anywhere within the
+/// sensor's range; they, split boxes and ghosts are reported as boxes whatever the
+/// representation (they have no points of their own), without an object. A StarPoly
+/// detection reports its box too (`DetectionShape::Both`), as does a CVC one.
 pub fn perceive(
     view: &FrameView<'_>,
     model: &PerceptionModel,
     params: Option<&DetectorParams>,
-    rng: &mut ChaCha8Rng,
+    noise: Noise<'_>,
     counts: &mut Counts,
 ) -> Vec<Detection> {
     let detector = match model {
@@ -58,45 +81,25 @@ pub fn perceive(
     };
     let params = params.expect("a detector's preset is read with the scenario");
     let mut detections = Vec::new();
+    let mut beside_objects = Vec::new();
     for (idx, object) in view.objects.iter().enumerate() {
-        let Some(Scored { bbox, score }) =
-            noisy_box(&object.gt_box, view.sensor, object.points.len(), params, rng)
+        let frame = Draws::frame_draws(noise.frame);
+        let structural = ObjectDraws::new(&mut noise.object_stream(object.track));
+        let persistent = if params.track.share > 0.0 {
+            noise.tracks.advance(object.track, view.time_s, params.track.tau, structural.track)
+        } else {
+            [0.0; COMPONENTS]
+        };
+        let draws = Draws { frame, persistent, object: structural };
+        let Some(Detected { scored: Scored { bbox, score }, kept }) =
+            noisy_box(object, view.sensor, params, &draws)
         else {
             continue;
         };
-        let shape = match detector.shape {
-            ShapeKind::Box => DetectionShape::Box(bbox),
-            ShapeKind::Cvc => {
-                counts.cvc += 1;
-                match cvc(&bbox, view.scan, detector.cvc_padding) {
-                    Some(hull) => DetectionShape::Both(bbox, Boundary::Polygon(hull)),
-                    None => {
-                        counts.cvc_fallbacks += 1;
-                        DetectionShape::Box(bbox)
-                    }
-                }
-            }
-            ShapeKind::Starpoly => {
-                let size = (object.gt_box.length(), object.gt_box.width());
-                let range = (object.gt_box.center() - view.sensor).length();
-                let scale = error_scale(params, range, object.points.len());
-                let star = noisy_star(
-                    object.outline,
-                    object.pose,
-                    size,
-                    bbox.pose(),
-                    view.sensor,
-                    &params.starpoly,
-                    scale,
-                    rng,
-                );
-                with_star(bbox, star.to_polygon().ok())
-            }
-            ShapeKind::StarpolyFit => {
-                let star = fit(&bbox, object.points, LossWeights::default());
-                with_star(bbox, star.to_polygon().ok())
-            }
-        };
+        beside_objects.extend(
+            beside(object, &bbox, params, &structural).into_iter().map(|s| (s, object.class)),
+        );
+        let shape = shape(view, object, detector, params, (bbox, kept), noise.frame, counts);
         detections.push(Detection {
             score,
             shape,
@@ -104,6 +107,13 @@ pub fn perceive(
             class: object.class.map(str::to_owned),
         });
     }
+    detections.extend(beside_objects.into_iter().map(|(scored, class)| Detection {
+        score: scored.score,
+        shape: DetectionShape::Box(scored.bbox),
+        object: None,
+        class: class.map(str::to_owned),
+    }));
+    let rng = noise.frame;
     for _ in 0..draw::poisson(params.false_positives.per_frame, rng) {
         let (u, v, w, s) = (draw::unit(rng), draw::unit(rng), draw::unit(rng), draw::unit(rng));
         let at =
@@ -118,6 +128,60 @@ pub fn perceive(
         });
     }
     detections
+}
+
+/// The shape `detector` reports for `object` detected as `bbox`, of which truncation `kept`
+/// shares of length and width: the box, the CVC inside it, or a StarPoly of the outline
+/// shrunk by the same shares.
+fn shape(
+    view: &FrameView<'_>,
+    object: &ObjectView<'_>,
+    detector: &egolab_scenario::Detector,
+    params: &DetectorParams,
+    (bbox, kept): (Box2, (f64, f64)),
+    rng: &mut ChaCha8Rng,
+    counts: &mut Counts,
+) -> DetectionShape {
+    match detector.shape {
+        ShapeKind::Box => DetectionShape::Box(bbox),
+        ShapeKind::Cvc => {
+            counts.cvc += 1;
+            match cvc(&bbox, view.scan, detector.cvc_padding) {
+                Some(hull) => DetectionShape::Both(bbox, Boundary::Polygon(hull)),
+                None => {
+                    counts.cvc_fallbacks += 1;
+                    DetectionShape::Box(bbox)
+                }
+            }
+        }
+        ShapeKind::Starpoly => {
+            let size = (object.gt_box.length(), object.gt_box.width());
+            let range = (object.gt_box.center() - view.sensor).length();
+            let scale = error_scale(params, range, object.points.len());
+            let outline: Cow<'_, [Vec2]> = if kept == (1.0, 1.0) {
+                Cow::Borrowed(object.outline)
+            } else {
+                Cow::Owned(
+                    object.outline.iter().map(|v| Vec2::new(v.x * kept.0, v.y * kept.1)).collect(),
+                )
+            };
+            let star = noisy_star(
+                &outline,
+                object.pose,
+                size,
+                bbox.pose(),
+                view.sensor,
+                &params.starpoly,
+                scale,
+                rng,
+            );
+            with_star(bbox, star.to_polygon().ok())
+        }
+        ShapeKind::StarpolyFit => {
+            let star = fit(&bbox, object.points, LossWeights::default());
+            with_star(bbox, star.to_polygon().ok())
+        }
+    }
 }
 
 /// A StarPoly detection: its box and, when the radii make a simple polygon, the star.

@@ -5,6 +5,9 @@ use egolab_geom::{Box2, Pose2, Vec2};
 /// One object the detector may report (a ground truth of the frame).
 #[derive(Clone, Debug)]
 pub struct ObjectView<'a> {
+    /// Who it is across frames (its road user's index): what its persistent errors are
+    /// keyed by.
+    pub track: usize,
     /// The object's pose (its body's centre and heading).
     pub pose: Pose2,
     /// Its annotated box.
@@ -20,6 +23,9 @@ pub struct ObjectView<'a> {
 /// A frame as the detector sees it.
 #[derive(Clone, Debug)]
 pub struct FrameView<'a> {
+    /// The frame's time, seconds: how far the objects' persistent errors have moved since
+    /// they were last seen.
+    pub time_s: f64,
     /// The sensor's position, world frame.
     pub sensor: Vec2,
     /// The sensor's range, metres (false positives fall within it).

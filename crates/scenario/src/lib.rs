@@ -56,10 +56,10 @@ pub use expect::{
 };
 pub use perception::{
     BoxNoise, Detector, DetectorParams, FalsePositives, Miss, Perception, PerceptionModel, Score,
-    ShapeKind, StarNoise,
+    ShapeKind, StarNoise, TrackNoise,
 };
 pub use road::{ArcSegment, Lane, Road, Segment, StartPose};
-pub use scenario::{BoundarySource, GroundTruth, Lidar, Mount, Scenario, Timing};
+pub use scenario::{BoundarySource, GroundTruth, Lidar, Mirrors, Mount, Scenario, Timing};
 pub use schema::scenario_schema;
 pub use source::{Source, TextError, read_text};
 pub use validate::whole_multiple;

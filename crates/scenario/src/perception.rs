@@ -75,6 +75,9 @@ pub struct DetectorParams {
     /// Box centre, heading and size errors.
     #[serde(default, rename = "box")]
     pub bbox: BoxNoise,
+    /// How much of the box errors persists from frame to frame for one object.
+    #[serde(default)]
+    pub track: TrackNoise,
     /// Misses.
     #[serde(default)]
     pub miss: Miss,
@@ -90,18 +93,54 @@ pub struct DetectorParams {
 }
 
 /// Errors of a box (all default 0: the annotated box).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Deserialize, JsonSchema)]
+///
+/// # Sources
+/// - Centre error of lidar detectors is larger along the line of sight than across it (depth
+///   is what a partial view leaves open), and the cross-range part is angular: a bearing error
+///   moves the centre by `range x angle` (Hung et al. 2022, "LET-3D-AP", Sec. 3: localisation
+///   error is mostly longitudinal and grows with range).
+/// - Heading errors are mostly small with a heavy tail and flips by pi (the Waymo metrics'
+///   APH weights heading errors in [0, pi] because flips occur; Sun et al. 2020, "Scalability
+///   in Perception for Autonomous Driving: Waymo Open Dataset", Sec. 5).
+/// - A near-square object's heading is confused by a quarter turn: its box alone does not
+///   say which side is its front.
+/// - Boxes of objects seen from one side only come out too small on the hidden side
+///   (truncation), the opposite sign of the common oversizing.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct BoxNoise {
     /// Centre error along the line of sight, standard deviation, metres.
     #[serde(default)]
     pub range_sd: f64,
-    /// Centre error across the line of sight, standard deviation, metres.
+    /// Centre error across the line of sight that does not depend on range, standard
+    /// deviation, metres (this field was `bearing_sd` before the angular part existed).
     #[serde(default)]
-    pub bearing_sd: f64,
+    pub across_sd: f64,
+    /// Bearing error, standard deviation, radians: the centre moves across the line of sight
+    /// by `range x` this (added in quadrature to `across_sd`).
+    #[serde(default)]
+    pub angular_sd: f64,
     /// Heading error, standard deviation, radians.
     #[serde(default)]
     pub heading_sd: f64,
+    /// Probability that the heading error comes from the tail instead (default 0).
+    #[serde(default)]
+    pub heading_tail: f64,
+    /// Standard deviation of the tail's heading errors, radians (default 0).
+    #[serde(default)]
+    pub heading_tail_sd: f64,
+    /// Probability that the heading is reported reversed, off by pi (default 0). The box's
+    /// region does not change; its heading, and a StarPoly shape's front, do.
+    #[serde(default)]
+    pub flip: f64,
+    /// Probability that a near-square object's heading is off by a quarter turn, its length
+    /// and width staying along the reported heading (default 0).
+    #[serde(default)]
+    pub quarter_turn: f64,
+    /// Objects whose length is at most this times their width count as near-square
+    /// (default 1.25).
+    #[serde(default = "default_square_aspect")]
+    pub square_aspect: f64,
     /// Mean excess length, metres (real detectors' boxes are mostly too large).
     #[serde(default)]
     pub length_bias: f64,
@@ -114,6 +153,58 @@ pub struct BoxNoise {
     /// Width error, standard deviation, metres.
     #[serde(default)]
     pub width_sd: f64,
+    /// Truncation: an object with `seen` of `points_full` returns loses up to `truncation x
+    /// (1 - seen)` of its length and of its width (each a uniform share of that), on the side
+    /// away from the sensor (default 0). CVC and StarPoly shapes come from the truncated box
+    /// and shrink with it: one bad segmentation, three representations.
+    #[serde(default)]
+    pub truncation: f64,
+}
+
+impl Default for BoxNoise {
+    fn default() -> Self {
+        BoxNoise {
+            range_sd: 0.0,
+            across_sd: 0.0,
+            angular_sd: 0.0,
+            heading_sd: 0.0,
+            heading_tail: 0.0,
+            heading_tail_sd: 0.0,
+            flip: 0.0,
+            quarter_turn: 0.0,
+            square_aspect: default_square_aspect(),
+            length_bias: 0.0,
+            width_bias: 0.0,
+            length_sd: 0.0,
+            width_sd: 0.0,
+            truncation: 0.0,
+        }
+    }
+}
+
+/// Errors that persist: a network is wrong about the same car in the same way for many
+/// frames (its input changes little from one frame to the next), so part of each box error
+/// is an Ornstein-Uhlenbeck process per object instead of a fresh draw per frame.
+///
+/// Each unit-variance error draw is `sqrt(share) x(t) + sqrt(1 - share) w`, with `w` fresh
+/// per frame and `x` the object's process of correlation time `tau`: the lag-1
+/// autocorrelation of an object's errors at frame spacing `dt` is `share x exp(-dt / tau)`.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TrackNoise {
+    /// Share of each error's variance that persists, in [0, 1] (default 0: every frame
+    /// afresh).
+    #[serde(default)]
+    pub share: f64,
+    /// Correlation time of the persistent part, seconds (default 2).
+    #[serde(default = "default_track_tau")]
+    pub tau: f64,
+}
+
+impl Default for TrackNoise {
+    fn default() -> Self {
+        TrackNoise { share: 0.0, tau: default_track_tau() }
+    }
 }
 
 /// When an object is missed (all default 0).
@@ -130,20 +221,49 @@ pub struct Miss {
     /// `points_full`.
     #[serde(default)]
     pub occluded: f64,
+    /// Returns at which sparsity alone misses half the objects (default 0: off). Adds
+    /// `1 / (1 + (points / points_half)^2)`: detection rates rise with the points on an
+    /// object as a logistic in their logarithm (Waymo's LEVEL_2 difficulty is defined by 5
+    /// points or fewer for this reason).
+    #[serde(default)]
+    pub points_half: f64,
 }
 
-/// Detections of nothing.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Deserialize, JsonSchema)]
+/// Detections of nothing, where real ones occur.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct FalsePositives {
-    /// Mean number per frame (Poisson), placed uniformly within the lidar's range.
+    /// Mean number per frame (Poisson) of clutter boxes, placed uniformly within the lidar's
+    /// range.
     #[serde(default)]
     pub per_frame: f64,
+    /// Probability that a detected vehicle longer than `split_length` also yields a second
+    /// box over its rear part (a long vehicle split in two, default 0).
+    #[serde(default)]
+    pub split: f64,
+    /// Vehicles at least this long may be split, metres (default 8).
+    #[serde(default = "default_split_length")]
+    pub split_length: f64,
+    /// Probability that a detected object has a ghost beside it: a box of its size, one
+    /// width and a gap to its side, as dense rows of parked cars produce (default 0).
+    #[serde(default)]
+    pub ghost: f64,
+}
+
+impl Default for FalsePositives {
+    fn default() -> Self {
+        FalsePositives {
+            per_frame: 0.0,
+            split: 0.0,
+            split_length: default_split_length(),
+            ghost: 0.0,
+        }
+    }
 }
 
 /// How confident a detection is: `base - error_weight * error + noise`, clamped to [0.01, 1],
 /// where `error` is the centre error in metres plus the heading error in radians; false
-/// positives score uniformly in [0.05, `false_positive_max`].
+/// positives (clutter, split and ghost boxes) score uniformly in [0.05, `false_positive_max`].
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Score {
@@ -219,4 +339,13 @@ fn default_false_positive_max() -> f64 {
 }
 fn default_correlation() -> f64 {
     16.0
+}
+fn default_square_aspect() -> f64 {
+    1.25
+}
+fn default_track_tau() -> f64 {
+    2.0
+}
+fn default_split_length() -> f64 {
+    8.0
 }

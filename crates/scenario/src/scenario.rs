@@ -196,6 +196,11 @@ pub struct GroundTruth {
     /// (default 0): annotators box far, sparsely seen objects more loosely.
     #[serde(default)]
     pub margin_per_m: f64,
+    /// Whether the box spans the side mirrors (default `include`, as the Waymo Open
+    /// Dataset's labelling specification draws vehicle boxes; `exclude` as nuScenes' annotator
+    /// instructions do).
+    #[serde(default)]
+    pub mirrors: Mirrors,
     /// Annotation error of each frame's box position, standard deviation per axis, metres
     /// (default 0). Aggregated points are brought into the object's frame with these
     /// annotated poses, as real data sets aggregate with their labels, so they smear.
@@ -227,6 +232,7 @@ impl Default for GroundTruth {
         GroundTruth {
             box_margin: default_box_margin(),
             margin_per_m: 0.0,
+            mirrors: Mirrors::default(),
             pose_jitter: 0.0,
             heading_jitter: 0.0,
             jitter_per_m: 0.0,
@@ -235,6 +241,23 @@ impl Default for GroundTruth {
             points_cell: default_points_cell(),
         }
     }
+}
+
+/// What a vehicle's ground-truth box spans at the sides, after a published labelling
+/// specification.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum Mirrors {
+    /// The box includes the side mirrors: the Waymo Open Dataset's "3D Labeling
+    /// Specifications" (docs/labeling_specifications.md of waymo-research/waymo-open-dataset:
+    /// "The bounding box includes: side mirrors, but excludes small protruding parts"), the
+    /// data set of the paper.
+    #[default]
+    Include,
+    /// The box is the body's: nuScenes' annotator instructions
+    /// (docs/instructions_nuscenes.md of nutonomy/nuscenes-devkit: "Do not include vehicle side
+    /// view mirrors").
+    Exclude,
 }
 
 /// Where a ground truth's boundary comes from.

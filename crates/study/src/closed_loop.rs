@@ -13,7 +13,7 @@ use crate::error::RunError;
 use crate::frames::{Labeller, Labels, perceive_frame};
 use egolab_geom::Vec2;
 use egolab_metrics::DetectionShape;
-use egolab_perception::Counts;
+use egolab_perception::{Counts, Tracks};
 use egolab_scenario::{Draw, Mode, PerceptionModel, Scenario, ScenarioFile};
 use egolab_sim::closed_loop::{Outcomes, Perceive, Perceived, TrueOutlines, outcomes};
 use egolab_sim::{ClosedLoopRun, Episode, Record};
@@ -25,6 +25,7 @@ struct ModelPerception<'a> {
     episode: &'a Episode,
     labeller: Labeller,
     frame_steps: u64,
+    tracks: Tracks,
     counts: Counts,
 }
 
@@ -39,7 +40,7 @@ impl Perceive for ModelPerception<'_> {
             &self.labeller,
             (step as usize, frame_idx),
             Labels { future: &|_| Vec::new(), boundary: &outline },
-            &mut self.counts,
+            (&mut self.tracks, &mut self.counts),
         );
         seen.detections
             .iter()
@@ -67,6 +68,7 @@ pub fn run_closed_loop(scenario: &Scenario, episode: &Episode) -> Option<ClosedL
             episode,
             labeller: Labeller::new(&scenario.ground_truth, episode.noise_stream),
             frame_steps: config.perception_every,
+            tracks: Tracks::default(),
             counts: Counts::default(),
         }),
     }

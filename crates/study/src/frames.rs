@@ -4,8 +4,8 @@
 
 use egolab_geom::{Box2, PointSet, Polygon, Pose2, Vec2};
 use egolab_metrics::{Boundary, Ego, Frame, GroundTruth, TimedPose};
-use egolab_perception::{Counts, FrameView, ObjectView, perceive};
-use egolab_scenario::{BoundarySource, Scenario, VehicleKind, draw, whole_multiple};
+use egolab_perception::{Counts, FrameView, Noise, ObjectView, Tracks, perceive};
+use egolab_scenario::{BoundarySource, Mirrors, Scenario, VehicleKind, draw, whole_multiple};
 use egolab_sim::lidar::Scan;
 use egolab_sim::{Actor, Episode, Record};
 use std::collections::BTreeMap;
@@ -70,6 +70,7 @@ pub fn episode_frames(
     let ego = &episode.actors[0];
     let (ego_length, ego_width) = ego.outline.tight_size();
     let labeller = Labeller::new(&scenario.ground_truth, episode.noise_stream);
+    let mut tracks = Tracks::default();
     let aggregated = (scenario.ground_truth.boundary == BoundarySource::Points).then(|| {
         aggregate(record, episode.actors.len(), scenario.ground_truth.points_cell, &labeller)
     });
@@ -108,7 +109,7 @@ pub fn episode_frames(
                 &labeller,
                 (step, frame_idx),
                 Labels { future: &object_future, boundary: &boundary },
-                &mut counts,
+                (&mut tracks, &mut counts),
             );
             let (ground_truth, detections) = (seen.ground_truth, seen.detections);
             let id = format!("{name}/ep{episode_idx}/t{:.2}", step as f64 * record.dt);
@@ -146,8 +147,10 @@ pub struct Labels<'a, 'b> {
 
 /// Perception frame `frame_idx` at `step`: ground truth as a labelled data set has it (with
 /// `labels_of`'s poses and shapes) and the model's detections, drawn from
-/// the frame's own stream (`perception/{frame_idx}`). Open loop calls it on the finished
-/// record, closed loop on the record so far: the same frame gives the same detections.
+/// the frame's own stream (`perception/{frame_idx}`) and each object's
+/// (`perception/{frame_idx}/object/{user}`), with the objects' persistent errors in `tracks`
+/// (frames in time order). Open loop calls it on the finished record, closed loop on the
+/// record so far: the same frame gives the same detections.
 pub fn perceive_frame(
     scenario: &Scenario,
     episode: &Episode,
@@ -155,7 +158,7 @@ pub fn perceive_frame(
     labeller: &Labeller,
     (step, frame_idx): (usize, usize),
     labels_of: Labels<'_, '_>,
-    counts: &mut Counts,
+    (tracks, counts): (&mut Tracks, &mut Counts),
 ) -> Seen {
     let objects = &episode.actors[1..];
     let ego_at = record.poses[step][0].expect("the ego is in the world").position;
@@ -179,7 +182,7 @@ pub fn perceive_frame(
         ground_truth.push(labelled(
             object,
             pose,
-            margin,
+            (margin, labels.mirrors),
             labels.boundary,
             (labels_of.boundary)(user),
             (labels_of.future)(user),
@@ -187,12 +190,14 @@ pub fn perceive_frame(
         users.push(user);
     }
     let view = FrameView {
+        time_s: step as f64 * record.dt,
         sensor: latest.map_or(ego_at, |scan| scan.origin),
         range: scenario.lidar.range,
         objects: users
             .iter()
             .zip(&ground_truth)
             .map(|(&user, gt)| ObjectView {
+                track: user,
                 pose: record.poses[step][user].expect("present"),
                 gt_box: gt.bbox,
                 outline: episode.actors[user].outline.polygon.vertices(),
@@ -204,8 +209,9 @@ pub fn perceive_frame(
     };
     let (seed, episode_key) = episode.noise_stream;
     let mut rng = draw::stream(seed, episode_key, &format!("perception/{frame_idx}"));
+    let noise = Noise { frame: &mut rng, keys: (seed, episode_key, frame_idx), tracks };
     let model = &scenario.perception.model;
-    let detections = perceive(&view, model, scenario.detector_params.as_ref(), &mut rng, counts);
+    let detections = perceive(&view, model, scenario.detector_params.as_ref(), noise, counts);
     Seen { users, ground_truth, detections }
 }
 
@@ -293,18 +299,21 @@ pub fn aggregate(
     cells.into_iter().map(|points| points.into_values().collect()).collect()
 }
 
-/// An object as a labeller would box it: the outline's tight box plus `margin` on every
-/// side; its true shape is `boundary` (in its own frame): the outline's vertices, or its
-/// aggregated lidar points.
+/// An object as a labeller would box it: the outline's tight box (with its mirrors or
+/// without, as `mirrors` says) plus `margin` on every side; its true shape is `boundary` (in
+/// its own frame): the outline's vertices, or its aggregated lidar points.
 fn labelled(
     object: &Actor,
     pose: Pose2,
-    margin: f64,
+    (margin, mirrors): (f64, Mirrors),
     source: BoundarySource,
     boundary: &[Vec2],
     poses: Vec<TimedPose>,
 ) -> GroundTruth {
-    let (length, width) = object.outline.tight_size();
+    let (length, width) = match mirrors {
+        Mirrors::Include => object.outline.tight_size(),
+        Mirrors::Exclude => (object.outline.length, object.outline.width),
+    };
     let bbox = Box2::new(pose.position, length + 2.0 * margin, width + 2.0 * margin, pose.theta)
         .expect("sizes are positive and poses finite");
     let world: Vec<Vec2> = boundary.iter().map(|v| pose.to_world(*v)).collect();

@@ -92,3 +92,39 @@ behaviour.parked = { lane = "pad", s = 3 }
     assert!(matches!(gt.boundary, Some(egolab_metrics::Boundary::Points(_))));
     assert_eq!(gt.boundary.as_ref().unwrap().points().len(), points.len());
 }
+
+#[test]
+fn the_labelling_specification_decides_whether_a_box_spans_the_mirrors() {
+    // A 4.6 x 1.9 m sedan, its mirrors standing out 0.12 m or more on each side (outline.rs
+    // gives every sedan mirrors), boxed with no margin. Waymo's specification (the default)
+    // spans the mirrors: width 1.9 + 2 x mirror. nuScenes' excludes them: width 1.9 exactly.
+    let text = |mirrors: &str| {
+        format!(
+            r#"
+timing = {{ duration = 0.5, eval_horizon = 0.5 }}
+ground_truth = {{ box_margin = 0, min_points = 0{mirrors} }}
+[road]
+lanes = [{{ id = "a", start = {{ x = 0, y = 0 }}, segments = [{{ line = 100 }}] }}]
+[ego]
+vehicle = {{ type = "sedan" }}
+drive = {{ route = ["a"], s = 10, speed = 5 }}
+[[objects]]
+id = "car"
+vehicle = {{ type = "sedan", length = 4.6, width = 1.9 }}
+behaviour.parked = {{ lane = "a", s = 30 }}
+"#
+        )
+    };
+    let size = |mirrors: &str| {
+        let out = egolab_study::run(&file(&text(mirrors)), Default::default()).unwrap();
+        let b = out.frames[0].ground_truth()[0].bbox;
+        (b.length(), b.width())
+    };
+    let file_default = file(&text(""));
+    let scenario = file_default.resolve(Draw::Episode { seed: 0, episode: 0 }).unwrap();
+    let mirror = Episode::new(&scenario, 0, 0).unwrap().actors[1].outline.mirror;
+    assert!(mirror >= 0.12, "{mirror}");
+    assert_eq!(size(""), (4.6, 1.9 + 2.0 * mirror));
+    assert_eq!(size(r#", mirrors = "include""#), (4.6, 1.9 + 2.0 * mirror));
+    assert_eq!(size(r#", mirrors = "exclude""#), (4.6, 1.9));
+}

@@ -14,8 +14,11 @@ pub(crate) fn detector(params: &DetectorParams) -> Vec<FieldProblem> {
     let b = params.bbox;
     for (field, value) in [
         ("box.range_sd", b.range_sd),
-        ("box.bearing_sd", b.bearing_sd),
+        ("box.across_sd", b.across_sd),
+        ("box.angular_sd", b.angular_sd),
         ("box.heading_sd", b.heading_sd),
+        ("box.heading_tail_sd", b.heading_tail_sd),
+        ("miss.points_half", params.miss.points_half),
         ("box.length_sd", b.length_sd),
         ("box.width_sd", b.width_sd),
         ("false_positives.per_frame", params.false_positives.per_frame),
@@ -30,6 +33,13 @@ pub(crate) fn detector(params: &DetectorParams) -> Vec<FieldProblem> {
         ("miss.base", params.miss.base),
         ("miss.per_m", params.miss.per_m),
         ("miss.occluded", params.miss.occluded),
+        ("box.heading_tail", b.heading_tail),
+        ("box.flip", b.flip),
+        ("box.quarter_turn", b.quarter_turn),
+        ("box.truncation", b.truncation),
+        ("track.share", params.track.share),
+        ("false_positives.split", params.false_positives.split),
+        ("false_positives.ghost", params.false_positives.ghost),
     ] {
         if !(0.0..=1.0).contains(&value) {
             check.fail(field, format!("must be in [0, 1], found {value}"));
@@ -43,6 +53,9 @@ pub(crate) fn detector(params: &DetectorParams) -> Vec<FieldProblem> {
             check.fail(field, format!("must be in [0.05, 1], found {value}"));
         }
     }
+    check.positive("box.square_aspect", b.square_aspect);
+    check.positive("track.tau", params.track.tau);
+    check.positive("false_positives.split_length", params.false_positives.split_length);
     if params.starpoly.correlation < 1.0 {
         check.fail(
             "starpoly.correlation",

@@ -6,7 +6,8 @@ use super::{
 };
 use crate::frames::episode_frames;
 use egolab_metrics::{
-    CollisionCase, Config, Ego, Evaluation, Frame, GroundTruth, IouRegion, PairResult,
+    CollisionCase, CollisionTruth, Config, Ego, Evaluation, Frame, GroundTruth, IouRegion,
+    PairResult,
 };
 use egolab_scenario::BUCKETS;
 use egolab_scenario::Scenario;
@@ -18,7 +19,8 @@ use std::collections::BTreeMap;
 pub(super) struct Scoring {
     /// Index of the configuration (for records).
     pub configuration: usize,
-    /// Also evaluate with box IoU (the primary configuration's Table 1 and Fig. 3).
+    /// Also evaluate with box IoU, and with box IoU and box collision truth (the primary
+    /// configuration's Table 1 and Fig. 3).
     pub box_iou: bool,
     /// Also run the delta and beta sweeps at t = 0.
     pub sweeps: bool,
@@ -75,6 +77,9 @@ pub(super) fn perceive_and_score(
         if let Some(box_iou) = &mut out.box_iou {
             add_cases(&mut box_curve, &box_iou.add_frame(frame));
         }
+        if let Some(box_truth) = &mut out.box_truth {
+            box_truth.add_frame(frame);
+        }
         if let Some(sweeps) = &mut out.sweeps {
             let now = at_zero(frame);
             for evaluation in sweeps.delta.iter_mut().chain(&mut sweeps.beta) {
@@ -130,6 +135,12 @@ impl ConfigResult {
         ConfigResult {
             evaluation: evaluation(Config::default()),
             box_iou: box_iou.then(|| with(&|c| c.iou_region = IouRegion::Box)),
+            box_truth: box_iou.then(|| {
+                with(&|c| {
+                    c.iou_region = IouRegion::Box;
+                    c.collision_truth = CollisionTruth::Box;
+                })
+            }),
             sweeps: sweeps.then(|| Sweeps {
                 delta: DELTAS.iter().map(|&d| with(&|c| c.delta_m = d)).collect(),
                 beta: BETAS.iter().map(|&b| with(&|c| c.beta = b)).collect(),
@@ -149,8 +160,11 @@ impl ConfigResult {
             a.merge(b).expect("the same settings on both sides");
         };
         merge(&mut self.evaluation, &later.evaluation);
-        if let (Some(a), Some(b)) = (&mut self.box_iou, &later.box_iou) {
-            merge(a, b);
+        for (a, b) in [(&mut self.box_iou, &later.box_iou), (&mut self.box_truth, &later.box_truth)]
+        {
+            if let (Some(a), Some(b)) = (a, b) {
+                merge(a, b);
+            }
         }
         if let (Some(a), Some(b)) = (&mut self.sweeps, &later.sweeps) {
             for (a, b) in a.delta.iter_mut().zip(&b.delta).chain(a.beta.iter_mut().zip(&b.beta)) {

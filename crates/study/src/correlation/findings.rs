@@ -1,7 +1,7 @@
 //! "What this shows": the paper's qualitative findings checked against the study's numbers,
 //! one sentence each, every number and every verdict computed, none written in advance.
 
-use super::tables::Tables;
+use super::tables::{Tables, table1_protocols};
 use super::{PRESETS, Study, shape_name};
 use egolab_metrics::stats::spearman;
 use egolab_scenario::BUCKETS;
@@ -34,27 +34,32 @@ pub fn findings(study: &Study, tables: &Tables) -> Vec<String> {
     out
 }
 
-/// Table 1: IoU cannot tell TP from FP/FN collision cases apart, SDE can; with IoU against
-/// the true outlines and, when scored, against the boxes.
+/// Table 1: IoU cannot tell TP from FP/FN collision cases apart, SDE can; under each scored
+/// protocol (what IoU is against, which shape is the collision truth).
 fn table1(study: &Study, tables: &Tables, out: &mut Vec<String>) {
     let primary = study.configurations[0].name();
-    for (what, report) in
-        [("true outlines", Some(&tables.reports[0])), ("boxes", tables.box_report.as_ref())]
-    {
-        let Some(report) = report else { continue };
+    let protocols = table1_protocols(
+        &tables.reports[0],
+        tables.box_report.as_ref(),
+        tables.box_truth_report.as_ref(),
+    );
+    for protocol in protocols {
+        let what = format!(
+            "IoU against {}, collision truth {}",
+            protocol.iou_against, protocol.collision_truth
+        );
+        let report = protocol.report;
         let t = &report.table1;
         let (Some(iou_tp), Some(iou_fpfn), Some(sde_tp), Some(sde_fpfn)) =
             (t.tp.iou_mean, t.fpfn.iou_mean, t.tp.sde_mean, t.fpfn.sde_mean)
         else {
-            out.push(format!(
-                "Table 1 (IoU against {what}): too few TP or FP/FN collision cases to compare."
-            ));
+            out.push(format!("Table 1 ({what}): too few TP or FP/FN collision cases to compare."));
             continue;
         };
         let close = (iou_tp - iou_fpfn).abs() < IOU_CLOSE;
         let higher = sde_fpfn > SDE_HIGHER * sde_tp;
         out.push(format!(
-            "Table 1 ({primary}, IoU against {what}): mean IoU of TP collision cases {iou_tp:.3}, of FP/FN cases {iou_fpfn:.3} (close, within {IOU_CLOSE}: {}); mean SDE {sde_tp:.3} m vs {sde_fpfn:.3} m, FP/FN {:.2} times TP (clearly higher, above {SDE_HIGHER}: {}). The paper's finding, that IoU cannot tell the two kinds of case apart while SDE can, {}.",
+            "Table 1 ({primary}, {what}): mean IoU of TP collision cases {iou_tp:.3}, of FP/FN cases {iou_fpfn:.3} (close, within {IOU_CLOSE}: {}); mean SDE {sde_tp:.3} m vs {sde_fpfn:.3} m, FP/FN {:.2} times TP (clearly higher, above {SDE_HIGHER}: {}). The paper's finding, that IoU cannot tell the two kinds of case apart while SDE can, {}.",
             if close { "yes" } else { "no" },
             sde_fpfn / sde_tp,
             if higher { "yes" } else { "no" },

@@ -231,6 +231,10 @@ pub struct ConfigResult {
     pub evaluation: Evaluation,
     /// The same with `iou_region = "box"` (the paper's IoU), for the primary configuration.
     pub box_iou: Option<Evaluation>,
+    /// The same with `collision_truth = "box"` too: the protocol of the paper's Table 1 (its
+    /// supplement: ground-truth boxes; its Table 6 repeats it with contours), for the primary
+    /// configuration.
+    pub box_truth: Option<Evaluation>,
     /// The delta and beta sweeps, for box representations.
     pub sweeps: Option<Sweeps>,
     /// Per episode, the collision sums at each time (default IoU regions): what the

@@ -274,7 +274,7 @@ fn markdown(
     let _ = writeln!(s, "\n## Table 1: IoU and SDE of TP and FP/FN collision cases\n");
     let _ = writeln!(
         s,
-        "{primary}, cases pooled over t = 0 to the horizon, the paper's values (Waymo Open Dataset, PV-RCNN) beside ours; IoU against the true outline (our default) and against the annotated box (the paper's). `table1.csv`.\n"
+        "{primary}, cases pooled over t = 0 to the horizon, the paper's values (Waymo Open Dataset, PV-RCNN) beside ours; IoU against the true outline (our default) or the annotated box (the paper's IoU); the collision truth the true outline (our default) or the annotated box (the protocol the paper's supplement gives for its Table 1; its Table 6 repeats it with contours). `table1.csv`.\n"
     );
     s.push_str(&md_table(&tables.tables.table1, |_| true));
     let _ = writeln!(s, "\n## Fig. 3: CDA, mIoU and mSDE@t against time\n");

@@ -97,6 +97,8 @@ pub struct Tables {
     pub reports: Vec<Report>,
     /// The primary configuration's report with box IoU.
     pub box_report: Option<Report>,
+    /// The same with box IoU and box collision truth (the paper's Table 1 protocol).
+    pub box_truth_report: Option<Report>,
     /// Fig. 3, by time.
     pub curve: Vec<CurvePoint>,
     /// Fig. 3's correlations with CDA: (what, [Pearson, Spearman]).
@@ -237,6 +239,7 @@ impl Tables {
         let reports: Vec<Report> = study.results.iter().map(|r| r.evaluation.finish()).collect();
         let primary = &study.results[0];
         let box_report = primary.box_iou.as_ref().map(|e| e.finish());
+        let box_truth_report = primary.box_truth.as_ref().map(|e| e.finish());
         let all = |curves: &[Curve]| pooled(curves, &vec![1; curves.len()]);
         let boundary = all(&primary.curves);
         let boxes = all(&primary.box_curves);
@@ -265,7 +268,11 @@ impl Tables {
         let (sweep_delta, sweep_beta) = sweep_tables(&names, &sweeps);
         let tables = ReportTables {
             scenario_files: files_table(study),
-            table1: table1(&reports[0], box_report.as_ref()),
+            table1: table1(&table1_protocols(
+                &reports[0],
+                box_report.as_ref(),
+                box_truth_report.as_ref(),
+            )),
             fig3_curves: fig3_curves(&curve),
             fig3_correlations: fig3_correlations(&correlations),
             table2: table2(study),
@@ -282,7 +289,7 @@ impl Tables {
                 .as_ref()
                 .map(|closed| super::closed::tables(study, &reports, closed, seed)),
         };
-        Tables { reports, box_report, curve, correlations, sweeps, tables }
+        Tables { reports, box_report, box_truth_report, curve, correlations, sweeps, tables }
     }
 
     /// SDE-APD@t of configuration `idx`: (t, value) at every time.
@@ -299,17 +306,48 @@ fn num(value: Option<f64>) -> Cell {
     Cell::Number(value)
 }
 
-/// Table 1 of the primary configuration, with IoU against the true outline (`report`) and,
-/// when scored, against the box (`box_report`), each row beside the paper's.
-fn table1(report: &Report, box_report: Option<&Report>) -> Table {
+/// One way of scoring Table 1: what IoU is measured against, which ground-truth shape the
+/// collision test uses (metrics.md, exact rules 16 and 17), and the report so scored.
+pub struct Table1Protocol<'a> {
+    /// `true outline` or `box`.
+    pub iou_against: &'static str,
+    /// `true outline` or `box`.
+    pub collision_truth: &'static str,
+    /// The primary configuration's report under this protocol.
+    pub report: &'a Report,
+}
+
+/// The protocols scored: our default (IoU and collisions against the true outline), box IoU,
+/// and box IoU with box collision truth (the paper's Table 1, as its supplement describes it;
+/// its Table 6 repeats it against contours).
+pub fn table1_protocols<'a>(
+    report: &'a Report,
+    box_report: Option<&'a Report>,
+    box_truth_report: Option<&'a Report>,
+) -> Vec<Table1Protocol<'a>> {
+    let protocol = |iou_against, collision_truth, report| Table1Protocol {
+        iou_against,
+        collision_truth,
+        report,
+    };
+    std::iter::once(protocol("true outline", "true outline", report))
+        .chain(box_report.map(|r| protocol("box", "true outline", r)))
+        .chain(box_truth_report.map(|r| protocol("box", "box", r)))
+        .collect()
+}
+
+/// Table 1 of the primary configuration under each protocol, each row beside the paper's.
+fn table1(protocols: &[Table1Protocol<'_>]) -> Table {
     let mut rows = Vec::new();
-    let mut add = |iou: &str, t: &Table1| {
+    for protocol in protocols {
+        let t: &Table1 = &protocol.report.table1;
         for (cases, stats, paper) in
             [("TP", &t.tp, paper::TABLE1[0]), ("FP/FN", &t.fpfn, paper::TABLE1[1])]
         {
             let s: &CaseStats = stats;
             rows.push(vec![
-                text(iou),
+                text(protocol.iou_against),
+                text(protocol.collision_truth),
                 text(cases),
                 num(s.iou_mean),
                 num(Some(paper[0])),
@@ -321,15 +359,12 @@ fn table1(report: &Report, box_report: Option<&Report>) -> Table {
                 num(Some(paper[3])),
             ]);
         }
-    };
-    add("true outline", &report.table1);
-    if let Some(b) = box_report {
-        add("box", &b.table1);
     }
     Table {
         name: "table1",
         columns: vec![
             "iou_against",
+            "collision_truth",
             "cases",
             "iou_mean",
             "paper_iou_mean",
