@@ -65,13 +65,17 @@ pub enum Command {
     /// correlations with CDA and their bootstrap intervals). docs/scenario-format.md
     /// ("Expectations") has the fields and what counts as a case.
     Check(CheckArgs),
-    /// Measure the perception models against the paper's Table 2 (mSDE by distance).
+    /// Measure the perception models against the paper: Table 2 (mSDE by distance), Table 3
+    /// (IoU-AP and SDE-APD per detector) and the lat/lon composition of SDE.
     ///
-    /// Runs the scenario once per representation (pvrcnn-like box, CVC and StarPoly; the
-    /// annotated box, CVC and StarPoly from it) and prints each mSDE cell next to the paper's,
-    /// with the checks of issue 5: every cell within 25%, StarPoly below box in every bucket,
-    /// CVC below box near and above it far. Exit code 1 when a check fails. Use a release
-    /// build: `cargo run --release -- calibrate`.
+    /// Runs the scenario at several seeds, each once for every configuration (pvrcnn-like
+    /// box, CVC and StarPoly; the annotated box, CVC and StarPoly from it; every other
+    /// detector preset's box), and prints each statistic next to the paper's with its range
+    /// over the seeds. Fitted checks (Table 2's box and StarPoly cells within 25%, StarPoly
+    /// below box in every bucket) are told apart from held-out ones (Table 2's CVC cells and
+    /// orderings, Table 3, the composition). Exit code 1 when a fitted check fails at the
+    /// file's seed; held-out checks may fail. Use a release build: `cargo run --release --
+    /// calibrate`.
     Calibrate {
         /// The calibration scenario.
         #[arg(default_value = "scenarios/calibration.toml")]
@@ -79,6 +83,15 @@ pub enum Command {
         /// Episodes per representation instead of the file's.
         #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=100_000))]
         episodes: Option<u64>,
+        /// Seeds to run: the file's and the next N - 1, each a whole study; the report shows
+        /// the file's numbers and the range over all.
+        #[arg(
+            long,
+            value_name = "N",
+            default_value_t = egolab_study::calibration::SEEDS,
+            value_parser = clap::value_parser!(u64).range(1..=1000)
+        )]
+        seeds: u64,
         /// Write the report to FILE (atomically; "-": stdout) instead of stdout.
         #[arg(long, value_name = "FILE")]
         out: Option<PathBuf>,

@@ -136,7 +136,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<u8> {
 /// `egolab calibrate`: the report, exit code 1 when a check fails.
 pub fn calibrate(
     scenario: &Path,
-    episodes: Option<u64>,
+    (episodes, seeds): (Option<u64>, u64),
     out: Option<output::Target<'_, output::FileKind>>,
 ) -> anyhow::Result<u8> {
     if let Some(target) = out.filter(|t| !t.is_stdout()) {
@@ -144,7 +144,7 @@ pub fn calibrate(
     }
     let file = Import::default().load(scenario)?;
     let calibration =
-        egolab_study::calibration::calibrate(&file, episodes).map_err(unwrap_scenario)?;
+        egolab_study::calibration::calibrate(&file, episodes, seeds).map_err(unwrap_scenario)?;
     let text =
         calibration.render(&scenario.display().to_string(), episodes.unwrap_or(file.episodes()));
     output::emit(out, |w| w.write_all(text.as_bytes()))?;

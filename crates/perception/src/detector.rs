@@ -191,3 +191,69 @@ fn with_star(bbox: Box2, star: Option<egolab_geom::Polygon>) -> DetectionShape {
         None => DetectionShape::Box(bbox),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use egolab_geom::Pose2;
+    use egolab_scenario::Detector;
+
+    #[test]
+    fn a_truncated_detection_shrinks_its_starpoly_with_its_box() {
+        // A 4 x 2 m rectangle 10 m ahead with no returns (seen 0) and truncation 0.5: the box
+        // keeps shares (kl, kw) of its length and width, and the noiseless StarPoly is the
+        // outline scaled by the same shares, so both have area 8 kl kw (the star to within its
+        // sampling), below the outline's 8.
+        let outline = [
+            Vec2::new(2.0, 1.0),
+            Vec2::new(-2.0, 1.0),
+            Vec2::new(-2.0, -1.0),
+            Vec2::new(2.0, -1.0),
+        ];
+        let gt_box = Box2::new(Vec2::new(10.0, 0.0), 4.0, 2.0, 0.0).unwrap();
+        let view = FrameView {
+            time_s: 0.0,
+            sensor: Vec2::ZERO,
+            range: 80.0,
+            objects: vec![ObjectView {
+                track: 1,
+                pose: Pose2::new(10.0, 0.0, 0.0),
+                gt_box,
+                outline: &outline,
+                points: &[],
+                class: None,
+            }],
+            scan: &[],
+        };
+        let mut params = DetectorParams { points_full: 10.0, ..DetectorParams::default() };
+        params.bbox.truncation = 0.5;
+        let model = PerceptionModel::Detector(Detector {
+            preset: "test".into(),
+            shape: ShapeKind::Starpoly,
+            cvc_padding: 0.0,
+        });
+        let mut shrunk = 0;
+        for seed in 0..20 {
+            let mut tracks = Tracks::default();
+            let noise = Noise {
+                frame: &mut draw::stream(seed, 0, "f"),
+                keys: (seed, 0, 0),
+                tracks: &mut tracks,
+            };
+            let detections = perceive(&view, &model, Some(&params), noise, &mut Counts::default());
+            let DetectionShape::Both(bbox, Boundary::Polygon(star)) = &detections[0].shape else {
+                panic!("{:?}", detections[0].shape)
+            };
+            // The 256 vertices trace the scaled rectangle but cut its corners where they fall
+            // between two directions: within 1% of its area, never above it.
+            let box_area = bbox.length() * bbox.width();
+            let star_area = star.area();
+            assert!(
+                star_area <= box_area + 1e-9 && star_area > 0.99 * box_area,
+                "{star_area} vs {box_area}"
+            );
+            shrunk += usize::from(box_area < 8.0 - 1e-9);
+        }
+        assert!(shrunk >= 19, "{shrunk} of 20 shrank");
+    }
+}

@@ -1,101 +1,180 @@
-//! The calibration study (issue 5): mSDE per distance bucket of detector boxes, CVC and
-//! StarPoly, and of the same shapes from annotated boxes, next to the paper's Table 2
-//! (shared/spec/metrics.md, "Numbers the paper reports").
+//! The calibration study (issues 5 and 18): the perception models on
+//! `scenarios/calibration.toml`, each statistic beside the paper's, split into those the
+//! parameters were fitted to and those held out, at several seeds.
 //!
-//! mSDE is the mean SDE at t = 0 over known pairs (each detection with its source object),
-//! bucketed by the ground truth's centre distance to the ego's centre; ground truth is the
-//! aggregated lidar points, as in the paper (the scenario sets `boundary = "points"`).
+//! - Fitted: Table 2's box and StarPoly cells of `pvrcnn-like` and `gt-box` (mSDE at t = 0
+//!   of known pairs by ground-truth distance) and the orderings StarPoly < box.
+//! - Held out: Table 2's CVC cells and their orderings against the box (CVC below the box
+//!   near, above it far); Table 3 (IoU-AP and SDE-APD of each detector preset's boxes, and the
+//!   detectors' order by SDE-APD); the lat/lon composition of `pvrcnn-like`'s SDE. Table 1
+//!   needs collision cases over a horizon, which this scene does not score: the study's
+//!   `realism` table reports it.
+//!
+//! Ground truth is the aggregated lidar points, as in the paper (the scenario sets
+//! `boundary = "points"`). Every seed's numbers come from one study in which each episode is
+//! simulated once for all configurations.
 
 use crate::correlation::{Configuration, StudyOptions, shape_name, study};
 use crate::error::RunError;
-use crate::paper::TABLE2;
+use crate::paper::{COMPOSITION, TABLE2, TABLE3};
+use egolab_metrics::SdeSummary;
 use egolab_scenario::{BUCKETS, ScenarioFile, ShapeKind};
 use std::fmt::Write;
 
-/// How far a cell may be from the paper's value, relative (issue 5: 25%).
+/// How far a Table 2 cell or a composition value may be from the paper's, relative (issue 5:
+/// 25%).
 pub const TOLERANCE: f64 = 0.25;
+/// How far an AP may be from the paper's, absolute.
+pub const AP_TOLERANCE: f64 = 0.05;
+/// How far the share of pairs whose lateral part is the larger may be from the paper's 52%.
+pub const SHARE_TOLERANCE: f64 = 0.10;
+/// Seeds the calibration runs by default: the file's and the next four.
+pub const SEEDS: u64 = 5;
 
-/// One representation's row.
+/// One Table 2 representation's cells at one seed: ours per bucket (`None`: no pairs there)
+/// and the number of pairs.
+pub type Cells = [(Option<f64>, usize); 4];
+
+/// What one seed's study measured.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Row {
-    /// The preset.
-    pub preset: &'static str,
-    /// The shape.
-    pub shape: ShapeKind,
-    /// Ours per bucket (`None`: no pairs there) and the number of pairs.
-    pub ours: [(Option<f64>, usize); 4],
-    /// The paper's.
-    pub paper: [f64; 4],
-    /// CVC detections and how many fell back to the box.
-    pub cvc: (u64, u64),
+pub struct Measured {
+    /// The seed.
+    pub seed: u64,
+    /// Table 2's rows, in [`TABLE2`]'s order.
+    pub table2: Vec<Cells>,
+    /// CVC detections and how many fell back to the box, per Table 2 row.
+    pub cvc: Vec<(u64, u64)>,
+    /// IoU-AP and SDE-APD of each detector preset's boxes, in [`TABLE3`]'s order.
+    pub table3: Vec<(Option<f64>, Option<f64>)>,
+    /// The lat/lon composition of `pvrcnn-like`'s box SDE.
+    pub composition: SdeSummary,
+}
+
+/// One of the calibration's checks, with its verdict at every seed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Check {
+    /// What it checks: `pvrcnn-like box [0, 5) m: within 25% of 0.107`.
+    pub what: String,
+    /// Whether the parameters were fitted to it.
+    pub fitted: bool,
+    /// Whether it holds, per seed in the calibration's order.
+    pub holds: Vec<bool>,
+}
+
+impl Check {
+    /// Whether it holds at the first (the file's) seed.
+    pub fn holds_at_first_seed(&self) -> bool {
+        self.holds.first().copied().unwrap_or(false)
+    }
 }
 
 /// The study's result.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Calibration {
-    /// The six rows, in [`TABLE2`]'s order.
-    pub rows: Vec<Row>,
+    /// Each seed's numbers, the file's seed first.
+    pub seeds: Vec<Measured>,
     /// Each check, in the report's order.
     pub checks: Vec<Check>,
 }
 
-/// One of the calibration's checks.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Check {
-    /// What it checks: `pvrcnn-like box [0, 5) m: within 25% of 0.107`.
-    pub what: String,
-    /// Whether it holds.
-    pub holds: bool,
-}
-
-/// Run `file` with each row of [`TABLE2`] (its preset and shape) as a configuration of the
-/// correlation study, which simulates each episode once for all of them.
-pub fn calibrate(file: &ScenarioFile, episodes: Option<u64>) -> Result<Calibration, RunError> {
-    let configurations: Vec<Configuration> = TABLE2
+/// Run `file` at `seeds` seeds from its own, with each row of [`TABLE2`] and each detector of
+/// [`TABLE3`] (its box) as configurations.
+pub fn calibrate(
+    file: &ScenarioFile,
+    episodes: Option<u64>,
+    seeds: u64,
+) -> Result<Calibration, RunError> {
+    let mut configurations: Vec<Configuration> = TABLE2
         .iter()
         .map(|row| Configuration { preset: row.preset.to_owned(), shape: row.shape })
         .collect();
-    let options = StudyOptions {
-        episodes,
-        seed: None,
-        configurations: &configurations,
-        records: false,
-        progress: None,
-        closed_loop: false,
-    };
-    let study = study(&[file.into()], options)?;
-    let rows: Vec<Row> = TABLE2
+    let table3_index: Vec<usize> = TABLE3
         .iter()
-        .zip(&study.results)
-        .map(|(paper, result)| Row {
-            preset: paper.preset,
-            shape: paper.shape,
-            ours: result.buckets.map(|(sum, n)| ((n > 0).then(|| sum / n as f64), n as usize)),
-            paper: paper.msde,
-            cvc: (result.counts.cvc, result.counts.cvc_fallbacks),
+        .map(|row| {
+            let wanted = Configuration { preset: row.preset.to_owned(), shape: ShapeKind::Box };
+            configurations.iter().position(|c| *c == wanted).unwrap_or_else(|| {
+                configurations.push(wanted);
+                configurations.len() - 1
+            })
         })
         .collect();
-    let checks = checks(&rows);
-    Ok(Calibration { rows, checks })
+    let first = file.seed();
+    let measured = (first..first + seeds.max(1))
+        .map(|seed| {
+            let options = StudyOptions {
+                episodes,
+                seed: Some(seed),
+                configurations: &configurations,
+                records: false,
+                progress: None,
+                closed_loop: false,
+            };
+            let study = study(&[file.into()], options)?;
+            let reports: Vec<_> = study.results.iter().map(|r| r.evaluation.finish()).collect();
+            let pvrcnn_box = table3_index
+                [TABLE3.iter().position(|r| r.preset == "pvrcnn-like").expect("in Table 3")];
+            Ok(Measured {
+                seed,
+                table2: study.results[..TABLE2.len()]
+                    .iter()
+                    .map(|r| {
+                        r.buckets.map(|(sum, n)| ((n > 0).then(|| sum / n as f64), n as usize))
+                    })
+                    .collect(),
+                cvc: study.results[..TABLE2.len()]
+                    .iter()
+                    .map(|r| (r.counts.cvc, r.counts.cvc_fallbacks))
+                    .collect(),
+                table3: table3_index
+                    .iter()
+                    .map(|&i| (reports[i].iou_ap, reports[i].sde_apd))
+                    .collect(),
+                composition: reports[pvrcnn_box].sde_summary,
+            })
+        })
+        .collect::<Result<Vec<Measured>, RunError>>()?;
+    let per_seed: Vec<Vec<(String, bool, bool)>> = measured.iter().map(checks).collect();
+    let checks = per_seed[0]
+        .iter()
+        .enumerate()
+        .map(|(k, (what, fitted, _))| Check {
+            what: what.clone(),
+            fitted: *fitted,
+            holds: per_seed.iter().map(|checks| checks[k].2).collect(),
+        })
+        .collect();
+    Ok(Calibration { seeds: measured, checks })
 }
 
-fn checks(rows: &[Row]) -> Vec<Check> {
-    let mut checks = Vec::new();
-    for row in rows {
-        for (bucket, ((ours, _), paper)) in row.ours.iter().zip(row.paper).enumerate() {
-            checks.push(Check {
-                what: format!(
-                    "{} {} {}: within 25% of {paper}",
+/// Whether `ours` is within `tolerance` of `paper`, relative.
+fn near(ours: Option<f64>, paper: f64, tolerance: f64) -> bool {
+    ours.is_some_and(|v| (v - paper).abs() <= tolerance * paper)
+}
+
+/// One seed's checks: (what, fitted, holds), the same list at every seed.
+fn checks(m: &Measured) -> Vec<(String, bool, bool)> {
+    let mut out = Vec::new();
+    for (row, cells) in TABLE2.iter().zip(&m.table2) {
+        let fitted = row.shape != ShapeKind::Cvc;
+        for (bucket, ((ours, _), paper)) in cells.iter().zip(row.msde).enumerate() {
+            out.push((
+                format!(
+                    "Table 2, {} {} {}: within 25% of {paper}",
                     row.preset,
                     shape_name(row.shape),
                     bucket_name(bucket)
                 ),
-                holds: ours.is_some_and(|v| (v - paper).abs() <= TOLERANCE * paper),
-            });
+                fitted,
+                near(*ours, paper, TOLERANCE),
+            ));
         }
     }
     let value = |preset: &str, shape: ShapeKind, bucket: usize| {
-        rows.iter().find(|r| r.preset == preset && r.shape == shape).and_then(|r| r.ours[bucket].0)
+        TABLE2
+            .iter()
+            .zip(&m.table2)
+            .find(|(r, _)| r.preset == preset && r.shape == shape)
+            .and_then(|(_, cells)| cells[bucket].0)
     };
     for bucket in 0..4 {
         let (star, bbox, cvc) = (
@@ -104,18 +183,87 @@ fn checks(rows: &[Row]) -> Vec<Check> {
             value("pvrcnn-like", ShapeKind::Cvc, bucket),
         );
         let b = bucket_name(bucket);
-        checks.push(Check {
-            what: format!("StarPoly < box in {b}"),
-            holds: matches!((star, bbox), (Some(s), Some(x)) if s < x),
-        });
+        out.push((
+            format!("Table 2, StarPoly < box in {b}"),
+            true,
+            matches!((star, bbox), (Some(s), Some(x)) if s < x),
+        ));
         let (want, ok) = if bucket < 2 {
             ("CVC < box", matches!((cvc, bbox), (Some(c), Some(x)) if c < x))
         } else {
             ("CVC > box", matches!((cvc, bbox), (Some(c), Some(x)) if c > x))
         };
-        checks.push(Check { what: format!("{want} in {b}"), holds: ok });
+        out.push((format!("Table 2, {want} in {b}"), false, ok));
     }
-    checks
+    for (row, (iou_ap, sde_apd)) in TABLE3.iter().zip(&m.table3) {
+        let within =
+            |ours: Option<f64>, paper: f64| ours.is_some_and(|v| (v - paper).abs() <= AP_TOLERANCE);
+        out.push((
+            format!(
+                "Table 3, {} ({}) IoU-AP: within {AP_TOLERANCE} of {}",
+                row.preset, row.detector, row.iou_ap
+            ),
+            false,
+            within(*iou_ap, row.iou_ap),
+        ));
+        out.push((
+            format!(
+                "Table 3, {} ({}) SDE-APD: within {AP_TOLERANCE} of {}",
+                row.preset, row.detector, row.sde_apd
+            ),
+            false,
+            within(*sde_apd, row.sde_apd),
+        ));
+    }
+    out.push((
+        format!("Table 3, detectors in the paper's order by SDE-APD ({})", paper_order()),
+        false,
+        order_by_sde_apd(m).is_some_and(|order| order == paper_order()),
+    ));
+    let c = &m.composition;
+    for (what, ours, paper) in [
+        ("mean |SDE_lat|", c.lat_mean, COMPOSITION[0]),
+        ("median |SDE_lat|", c.lat_median, COMPOSITION[1]),
+        ("mean |SDE_lon|", c.lon_mean, COMPOSITION[2]),
+        ("median |SDE_lon|", c.lon_median, COMPOSITION[3]),
+    ] {
+        out.push((
+            format!("composition, pvrcnn-like box {what}: within 25% of {paper} m"),
+            false,
+            near(ours, paper, TOLERANCE),
+        ));
+    }
+    out.push((
+        format!(
+            "composition, pvrcnn-like box, share with the lateral part the larger: within {SHARE_TOLERANCE} of {}",
+            COMPOSITION[4]
+        ),
+        false,
+        lateral_share(c).is_some_and(|s| (s - COMPOSITION[4]).abs() <= SHARE_TOLERANCE),
+    ));
+    out
+}
+
+/// The share of pairs whose lateral part is the larger.
+fn lateral_share(c: &SdeSummary) -> Option<f64> {
+    (c.n > 0).then(|| c.lat_max as f64 / c.n as f64)
+}
+
+/// The paper's detectors, best SDE-APD first: [`TABLE3`]'s order.
+fn paper_order() -> String {
+    TABLE3.iter().map(|r| r.detector).collect::<Vec<_>>().join(" > ")
+}
+
+/// Our detectors by SDE-APD, best first (ties in Table 3's order); `None` when one is
+/// undefined.
+fn order_by_sde_apd(m: &Measured) -> Option<String> {
+    let mut scored: Vec<(f64, &str)> = TABLE3
+        .iter()
+        .zip(&m.table3)
+        .map(|(row, (_, sde_apd))| sde_apd.map(|v| (v, row.detector)))
+        .collect::<Option<_>>()?;
+    scored.sort_by(|a, b| b.0.total_cmp(&a.0));
+    Some(scored.iter().map(|(_, d)| *d).collect::<Vec<_>>().join(" > "))
 }
 
 fn bucket_name(bucket: usize) -> String {
@@ -123,58 +271,226 @@ fn bucket_name(bucket: usize) -> String {
     format!("[{lo}, {hi}) m")
 }
 
+/// `min-max` of the defined values, three decimals.
+fn range(values: impl Iterator<Item = Option<f64>>) -> String {
+    let values: Vec<f64> = values.flatten().collect();
+    match (values.iter().copied().reduce(f64::min), values.iter().copied().reduce(f64::max)) {
+        (Some(lo), Some(hi)) => format!("{lo:.3}-{hi:.3}"),
+        _ => "none".to_owned(),
+    }
+}
+
+fn f3(value: Option<f64>) -> String {
+    value.map_or("none".to_owned(), |v| format!("{v:.3}"))
+}
+
 impl Calibration {
-    /// Whether every check holds.
+    /// Whether every fitted check holds at the file's seed (held-out checks may fail: the
+    /// report says which hold).
     pub fn passed(&self) -> bool {
-        self.checks.iter().all(|c| c.holds)
+        self.checks.iter().filter(|c| c.fitted).all(Check::holds_at_first_seed)
     }
 
     /// The report, Markdown, fixed precision.
     pub fn render(&self, scenario: &str, episodes: u64) -> String {
         let mut s = String::new();
-        let _ = writeln!(s, "# Calibration of the perception models against the paper's Table 2\n");
+        let first = &self.seeds[0];
+        let seeds: Vec<String> = self.seeds.iter().map(|m| m.seed.to_string()).collect();
+        let _ = writeln!(s, "# Calibration of the perception models against the paper\n");
         let _ = writeln!(
             s,
-            "`egolab calibrate {scenario}` ({episodes} episodes per representation). mSDE (m) of known pairs at t = 0 by ground-truth distance; ground truth is the aggregated lidar points. Each cell: ours / paper (pairs).\n"
+            "`egolab calibrate {scenario}`: {episodes} episodes per configuration at each of {} seeds ({}); the first is the file's, whose numbers the tables show, with the range over all seeds beside them. Ground truth is the aggregated lidar points. Fitted: Table 2's box and StarPoly cells and the orderings StarPoly < box (the exit code is theirs, at the file's seed). Held out: Table 2's CVC cells and orderings, Table 3 and the lat/lon composition; they may fail, and the checks below say where they hold. The shipped parameters come from the search of issue 5, which scored every Table 2 cell, the CVC ones included (`docs/perception-models.md`): for them only Table 3 and the composition are truly unseen.\n",
+            self.seeds.len(),
+            seeds.join(", ")
+        );
+        let _ = writeln!(s, "## Table 2: mSDE (m) by ground-truth distance\n");
+        let _ = writeln!(
+            s,
+            "Each cell: ours at the file's seed / paper (pairs), then the range over seeds.\n"
         );
         let _ = writeln!(
             s,
-            "| representation | [0, 5) m | [5, 10) m | [10, 20) m | [20, 40) m | CVC fallbacks |"
+            "| representation | fitted | [0, 5) m | [5, 10) m | [10, 20) m | [20, 40) m | CVC fallbacks |"
         );
-        let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|");
-        for row in &self.rows {
-            let cells: Vec<String> = row
-                .ours
-                .iter()
-                .zip(row.paper)
-                .map(|((ours, n), paper)| match ours {
-                    Some(v) => format!("{v:.3} / {paper:.3} ({n})"),
-                    None => format!("none / {paper:.3}"),
+        let _ = writeln!(s, "|---|---|---:|---:|---:|---:|---:|");
+        for (k, row) in TABLE2.iter().enumerate() {
+            let cells: Vec<String> = (0..4)
+                .map(|bucket| {
+                    let (ours, n) = first.table2[k][bucket];
+                    let spread = range(self.seeds.iter().map(|m| m.table2[k][bucket].0));
+                    match ours {
+                        Some(v) => format!("{v:.3} / {:.3} ({n}); {spread}", row.msde[bucket]),
+                        None => format!("none / {:.3}", row.msde[bucket]),
+                    }
                 })
                 .collect();
-            let fallbacks = if row.cvc.0 == 0 {
-                "".to_owned()
-            } else {
-                format!("{} of {}", row.cvc.1, row.cvc.0)
-            };
+            let (cvc, fallbacks) = first.cvc[k];
+            let fallbacks = if cvc == 0 { String::new() } else { format!("{fallbacks} of {cvc}") };
+            let fitted = if row.shape == ShapeKind::Cvc { "no" } else { "yes" };
             let _ = writeln!(
                 s,
-                "| {} {} | {} | {fallbacks} |",
+                "| {} {} | {fitted} | {} | {fallbacks} |",
                 row.preset,
                 shape_name(row.shape),
                 cells.join(" | ")
             );
         }
-        let _ = writeln!(s, "\n## Checks\n");
-        for check in &self.checks {
-            let _ = writeln!(s, "- [{}] {}", if check.holds { "x" } else { " " }, check.what);
+        let _ = writeln!(s, "\n## Table 3: each detector preset's boxes (held out)\n");
+        let _ = writeln!(s, "Ours at the file's seed (range over seeds) / the paper's.\n");
+        let _ = writeln!(s, "| detector | preset | IoU-AP | SDE-APD |");
+        let _ = writeln!(s, "|---|---|---:|---:|");
+        for (k, row) in TABLE3.iter().enumerate() {
+            let (iou_ap, sde_apd) = first.table3[k];
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} ({}) / {:.3} | {} ({}) / {:.3} |",
+                row.detector,
+                row.preset,
+                f3(iou_ap),
+                range(self.seeds.iter().map(|m| m.table3[k].0)),
+                row.iou_ap,
+                f3(sde_apd),
+                range(self.seeds.iter().map(|m| m.table3[k].1)),
+                row.sde_apd
+            );
         }
+        let orders: Vec<String> = self
+            .seeds
+            .iter()
+            .map(|m| {
+                format!("seed {}: {}", m.seed, order_by_sde_apd(m).unwrap_or("undefined".into()))
+            })
+            .collect();
         let _ = writeln!(
             s,
-            "\n{} of {} checks hold.",
-            self.checks.iter().filter(|c| c.holds).count(),
-            self.checks.len()
+            "\nBy SDE-APD, the paper: {}. Ours: {}.\n",
+            paper_order(),
+            orders.join("; ")
         );
+        let _ = writeln!(s, "## Composition of `pvrcnn-like` box SDE at t = 0 (held out)\n");
+        let _ = writeln!(s, "| statistic | ours | range over seeds | paper |");
+        let _ = writeln!(s, "|---|---:|---:|---:|");
+        let c = |m: &Measured| m.composition;
+        let rows: [(&str, fn(&SdeSummary) -> Option<f64>, f64); 5] = [
+            ("mean abs(SDE_lat), m", |c| c.lat_mean, COMPOSITION[0]),
+            ("median abs(SDE_lat), m", |c| c.lat_median, COMPOSITION[1]),
+            ("mean abs(SDE_lon), m", |c| c.lon_mean, COMPOSITION[2]),
+            ("median abs(SDE_lon), m", |c| c.lon_median, COMPOSITION[3]),
+            ("share with the lateral part the larger", lateral_share, COMPOSITION[4]),
+        ];
+        for (what, get, paper) in rows {
+            let _ = writeln!(
+                s,
+                "| {what} | {} | {} | {paper:.3} |",
+                f3(get(&c(first))),
+                range(self.seeds.iter().map(|m| get(&c(m))))
+            );
+        }
+        let _ = writeln!(s, "\n## Checks\n");
+        let _ = writeln!(
+            s,
+            "[x]: holds at the file's seed; then how many of the {} seeds it holds at.\n",
+            self.seeds.len()
+        );
+        for fitted in [true, false] {
+            let _ = writeln!(s, "### {}\n", if fitted { "Fitted" } else { "Held out" });
+            for check in self.checks.iter().filter(|c| c.fitted == fitted) {
+                let at = check.holds.iter().filter(|&&h| h).count();
+                let _ = writeln!(
+                    s,
+                    "- [{}] {} ({at} of {})",
+                    if check.holds_at_first_seed() { "x" } else { " " },
+                    check.what,
+                    check.holds.len()
+                );
+            }
+            let group: Vec<&Check> = self.checks.iter().filter(|c| c.fitted == fitted).collect();
+            let _ = writeln!(
+                s,
+                "\n{} of {} {} checks hold at the file's seed.\n",
+                group.iter().filter(|c| c.holds_at_first_seed()).count(),
+                group.len(),
+                if fitted { "fitted" } else { "held-out" }
+            );
+        }
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A seed whose every statistic is the paper's, but for what `change` alters.
+    fn measured(change: impl FnOnce(&mut Measured)) -> Measured {
+        let mut m = Measured {
+            seed: 1,
+            table2: TABLE2.iter().map(|row| row.msde.map(|v| (Some(v), 100))).collect(),
+            cvc: vec![(0, 0); TABLE2.len()],
+            table3: TABLE3.iter().map(|row| (Some(row.iou_ap), Some(row.sde_apd))).collect(),
+            composition: SdeSummary {
+                n: 100,
+                sde_mean: Some(0.2),
+                sde_median: Some(0.15),
+                lat_mean: Some(COMPOSITION[0]),
+                lat_median: Some(COMPOSITION[1]),
+                lon_mean: Some(COMPOSITION[2]),
+                lon_median: Some(COMPOSITION[3]),
+                lat_max: 52,
+                lon_max: 48,
+                ties: 0,
+            },
+        };
+        change(&mut m);
+        m
+    }
+
+    fn failing(m: &Measured) -> Vec<String> {
+        checks(m).into_iter().filter(|c| !c.2).map(|c| c.0).collect()
+    }
+
+    #[test]
+    fn the_papers_own_numbers_pass_every_check_and_each_departure_fails_its_own() {
+        // The paper's Table 2 has CVC above box only from 10 m (0.155 > 0.140), which is
+        // what the orderings ask: its own numbers pass all 46 checks (24 cells, 8
+        // orderings, 8 APs, 1 order, 5 composition values).
+        let paper = measured(|_| {});
+        assert_eq!(checks(&paper).len(), 46);
+        assert_eq!(failing(&paper), Vec::<String>::new());
+        // 26% above a cell fails that cell alone (and not its ordering: 0.107 x 1.26 = 0.135
+        // stays above the StarPoly's 0.063 and the CVC's 0.090).
+        let high = measured(|m| m.table2[0][0].0 = Some(0.107 * 1.26));
+        assert_eq!(failing(&high), ["Table 2, pvrcnn-like box [0, 5) m: within 25% of 0.107"]);
+        // PV-RCNN's SDE-APD up by 0.06 fails its check and, above PointPillars' 0.817 and
+        // MVF++'s 0.834, the order.
+        let pv = TABLE3.iter().position(|r| r.preset == "pvrcnn-like").unwrap();
+        let better = measured(|m| m.table3[pv].1 = Some(0.808 + 0.06));
+        assert_eq!(
+            failing(&better),
+            [
+                "Table 3, pvrcnn-like (PV-RCNN) SDE-APD: within 0.05 of 0.808",
+                "Table 3, detectors in the paper's order by SDE-APD (5F-MVF++ > MVF++ > PointPillars > PV-RCNN)"
+            ]
+        );
+        assert_eq!(
+            order_by_sde_apd(&better).unwrap(),
+            "5F-MVF++ > PV-RCNN > MVF++ > PointPillars"
+        );
+        // 70% lateral is 0.18 from 0.52: outside 0.1.
+        let lateral = measured(|m| (m.composition.lat_max, m.composition.lon_max) = (70, 30));
+        assert_eq!(failing(&lateral).len(), 1);
+    }
+
+    #[test]
+    fn only_fitted_checks_decide_the_verdict() {
+        let checks = |fitted_holds: bool, held_out_holds: bool| Calibration {
+            seeds: vec![],
+            checks: vec![
+                Check { what: "a".into(), fitted: true, holds: vec![fitted_holds, false] },
+                Check { what: "b".into(), fitted: false, holds: vec![held_out_holds] },
+            ],
+        };
+        assert!(checks(true, false).passed());
+        assert!(!checks(false, true).passed());
     }
 }

@@ -41,3 +41,52 @@ pub const TABLE1: [[f64; 4]; 2] = [[0.903, 0.912, 0.114, 0.094], [0.904, 0.903, 
 /// |SDE_lon|): lat mean, median, lon mean, median (m), and the share of pairs whose lateral
 /// part is the larger ("Contribution", 52%).
 pub const COMPOSITION: [f64; 5] = [0.17, 0.12, 0.17, 0.11, 0.52];
+
+/// One detector's row of the paper's Table 3 (section 5.3, with the supplement's IoU-APD):
+/// the preset that stands for it, SDE-APD, IoU-APD and IoU-AP (Waymo Open Dataset
+/// validation, vehicles).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Table3Row {
+    /// The paper's name of the detector.
+    pub detector: &'static str,
+    /// The preset that imitates it.
+    pub preset: &'static str,
+    /// SDE-APD.
+    pub sde_apd: f64,
+    /// IoU-APD.
+    pub iou_apd: f64,
+    /// IoU-AP, the detector's published accuracy.
+    pub iou_ap: f64,
+}
+
+/// The paper's Table 3, best SDE-APD first.
+pub const TABLE3: [Table3Row; 4] = [
+    Table3Row {
+        detector: "5F-MVF++",
+        preset: "mvf-5frame-like",
+        sde_apd: 0.874,
+        iou_apd: 0.989,
+        iou_ap: 0.863,
+    },
+    Table3Row {
+        detector: "MVF++",
+        preset: "mvf-like",
+        sde_apd: 0.834,
+        iou_apd: 0.981,
+        iou_ap: 0.814,
+    },
+    Table3Row {
+        detector: "PointPillars",
+        preset: "pointpillars-like",
+        sde_apd: 0.817,
+        iou_apd: 0.966,
+        iou_ap: 0.720,
+    },
+    Table3Row {
+        detector: "PV-RCNN",
+        preset: "pvrcnn-like",
+        sde_apd: 0.808,
+        iou_apd: 0.972,
+        iou_ap: 0.797,
+    },
+];

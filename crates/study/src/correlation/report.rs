@@ -310,6 +310,13 @@ fn markdown(
         "|SDE_lat| and |SDE_lon| at t = 0 over known pairs; `lat_max_share`: the share of pairs where |SDE_lat| is the larger (ties apart). `composition.csv`.\n"
     );
     s.push_str(&md_table(&tables.tables.composition, |_| true));
+    let _ =
+        writeln!(s, "\n## Realism: does the primary configuration err as a real detector does?\n");
+    let _ = writeln!(
+        s,
+        "{primary}: collision cases and misses among them, the box IoU of collision cases under each collision truth, the share of known pairs at t = 0 whose signed SDE is negative (the detection falls short of the truth towards the ego), and the lat/lon composition, beside the paper's values where it reports them. `realism.csv`.\n"
+    );
+    s.push_str(&md_table(&tables.tables.realism, |_| true));
     let _ = writeln!(s, "\n## Supplement: signed SDE\n");
     figure(&mut s, "fig_sde_histogram");
     let _ = writeln!(s, "Every configuration's counts are in `sde_histogram.csv`.\n");

@@ -134,6 +134,8 @@ pub struct ReportTables {
     pub sweep_beta: Table,
     /// The lat/lon composition of SDE, beside the paper's.
     pub composition: Table,
+    /// How the primary configuration's errors look beside real ones (issue 18).
+    pub realism: Table,
     /// The signed SDE histogram.
     pub sde_histogram: Table,
     /// CVC detections that fell back to the box.
@@ -168,6 +170,7 @@ impl ReportTables {
             &self.sweep_delta,
             &self.sweep_beta,
             &self.composition,
+            &self.realism,
             &self.sde_histogram,
             &self.cvc_fallbacks,
         ];
@@ -282,6 +285,10 @@ impl Tables {
             sweep_delta,
             sweep_beta,
             composition: composition(&names, &reports),
+            realism: realism(
+                &table1_protocols(&reports[0], box_report.as_ref(), box_truth_report.as_ref()),
+                &primary.histogram,
+            ),
             sde_histogram: sde_histogram(&names, study),
             cvc_fallbacks: cvc_fallbacks(study),
             closed_loop: study
@@ -570,6 +577,63 @@ fn sweep_tables(names: &[String], sweeps: &[Option<SweepReports>]) -> (Table, Ta
 }
 
 /// The lat/lon composition, the paper's for PV-RCNN boxes beside it.
+/// The statistics that say whether the primary configuration errs as a real detector does,
+/// each beside the paper's value where it reports one (PV-RCNN on the Waymo Open Dataset):
+/// how many collision cases there are and how many are misses (FN), the box IoU of
+/// collision cases under each collision truth (Table 1's 0.903 and 0.904), the share of known
+/// pairs at t = 0 whose signed SDE is negative (the detection reaches less far towards the
+/// ego than the truth: a detector that is only ever too large has none), and the lat/lon
+/// composition (the supplement's 0.17 / 0.17 m means, 0.12 / 0.11 m medians, lateral the
+/// larger in 52%).
+fn realism(protocols: &[Table1Protocol<'_>], histogram: &Histogram) -> Table {
+    let mut rows = Vec::new();
+    let mut row = |statistic: String, ours: Cell, paper: Option<f64>| {
+        rows.push(vec![Cell::Text(statistic), ours, num(paper)]);
+    };
+    let report = protocols[0].report;
+    for protocol in
+        protocols.iter().filter(|p| p.iou_against == "true outline" || p.collision_truth == "box")
+    {
+        let by_t = &protocol.report.collision_by_t;
+        let (tp, fp, fn_) = by_t.iter().fold((0, 0, 0), |(tp, fp, fn_), c| {
+            (tp + c.summary.tp, fp + c.summary.fp, fn_ + c.summary.fn_)
+        });
+        let truth = protocol.collision_truth;
+        row(format!("collision cases, all t (truth: {truth})"), Cell::Count(tp + fp + fn_), None);
+        row(format!("FN collision cases (truth: {truth})"), Cell::Count(fn_), None);
+    }
+    for protocol in protocols.iter().filter(|p| p.iou_against == "box") {
+        let t = &protocol.report.table1;
+        let truth = protocol.collision_truth;
+        row(
+            format!("box IoU, TP collision cases (truth: {truth})"),
+            num(t.tp.iou_mean),
+            Some(paper::TABLE1[0][0]),
+        );
+        row(
+            format!("box IoU, FP/FN collision cases (truth: {truth})"),
+            num(t.fpfn.iou_mean),
+            Some(paper::TABLE1[1][0]),
+        );
+    }
+    let negative = |bins: &[u64]| {
+        let total: u64 = bins.iter().sum();
+        let below: u64 = bins[..Histogram::HALF_BINS].iter().sum();
+        (total > 0).then(|| below as f64 / total as f64)
+    };
+    row("share of pairs with SDE_lat < 0 at t = 0".to_owned(), num(negative(&histogram.lat)), None);
+    row("share of pairs with SDE_lon < 0 at t = 0".to_owned(), num(negative(&histogram.lon)), None);
+    let s = &report.sde_summary;
+    let p = paper::COMPOSITION;
+    row("mean abs(SDE_lat), m".to_owned(), num(s.lat_mean), Some(p[0]));
+    row("median abs(SDE_lat), m".to_owned(), num(s.lat_median), Some(p[1]));
+    row("mean abs(SDE_lon), m".to_owned(), num(s.lon_mean), Some(p[2]));
+    row("median abs(SDE_lon), m".to_owned(), num(s.lon_median), Some(p[3]));
+    let share = (s.n > 0).then(|| s.lat_max as f64 / s.n as f64);
+    row("share of pairs with abs(SDE_lat) the larger".to_owned(), num(share), Some(p[4]));
+    Table { name: "realism", columns: vec!["statistic", "ours", "paper"], rows }
+}
+
 fn composition(names: &[String], reports: &[Report]) -> Table {
     let mut rows: Vec<Vec<Cell>> = names
         .iter()
