@@ -72,8 +72,9 @@ pub enum Command {
     /// box, CVC and StarPoly; the annotated box, CVC and StarPoly from it; every other
     /// detector preset's box), and prints each statistic next to the paper's with its range
     /// over the seeds. Fitted checks (Table 2's box and StarPoly cells within 25%, StarPoly
-    /// below box in every bucket) are told apart from held-out ones (Table 2's CVC cells and
-    /// orderings, Table 3, the composition). Exit code 1 when a fitted check fails at the
+    /// below box in every bucket, each detector's IoU-AP relative to pvrcnn-like's) are told
+    /// apart from held-out ones (Table 2's CVC cells and orderings, Table 3's SDE-APD and the
+    /// detectors' order by it, the composition). Exit code 1 when a fitted check fails at the
     /// file's seed; held-out checks may fail. Use a release build: `cargo run --release --
     /// calibrate`.
     Calibrate {
@@ -92,6 +93,11 @@ pub enum Command {
             value_parser = clap::value_parser!(u64).range(1..=1000)
         )]
         seeds: u64,
+        /// Instead, fit each detector preset's noise `scale` to its published IoU-AP (the
+        /// shared error model of pvrcnn-like, bisected at the file's seed) and report the
+        /// scales with the SDE-APD they give.
+        #[arg(long = "fit-scales", conflicts_with = "seeds")]
+        fit_scales: bool,
         /// Write the report to FILE (atomically; "-": stdout) instead of stdout.
         #[arg(long, value_name = "FILE")]
         out: Option<PathBuf>,

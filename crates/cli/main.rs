@@ -40,14 +40,18 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
         Command::Run(args) => run::run(&args),
         Command::Study(args) => study::study(&args),
         Command::Check(args) => check::check(&args),
-        Command::Calibrate { scenario, episodes, seeds, out, force } => {
+        Command::Calibrate { scenario, episodes, seeds, fit_scales, out, force } => {
             let target = out.as_deref().map(|path| output::Target {
                 flag: "--out",
                 path,
                 kind: output::CALIBRATION,
                 force,
             });
-            run::calibrate(&scenario, (episodes, seeds), target)
+            if fit_scales {
+                run::fit_scales(&scenario, episodes, target)
+            } else {
+                run::calibrate(&scenario, (episodes, seeds), target)
+            }
         }
         Command::Validate { files, jobs } => run::validate(&files, jobs.map(|n| n as usize)),
         Command::Import(args) => run::import(&args),

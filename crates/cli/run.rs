@@ -151,6 +151,26 @@ pub fn calibrate(
     Ok(if calibration.passed() { exit::OK } else { exit::EXPECTATIONS_FAILED })
 }
 
+/// `egolab calibrate --fit-scales`: the detector presets' scales from published accuracy.
+pub fn fit_scales(
+    scenario: &Path,
+    episodes: Option<u64>,
+    out: Option<output::Target<'_, output::FileKind>>,
+) -> anyhow::Result<u8> {
+    if let Some(target) = out.filter(|t| !t.is_stdout()) {
+        target.check_file()?;
+    }
+    let file = Import::default().load(scenario)?;
+    let fits = egolab_study::calibration::fit_scales(&file, episodes).map_err(unwrap_scenario)?;
+    let text = egolab_study::calibration::render_scales(
+        &fits,
+        &scenario.display().to_string(),
+        episodes.unwrap_or(file.episodes()),
+    );
+    output::emit(out, |w| w.write_all(text.as_bytes()))?;
+    Ok(exit::OK)
+}
+
 /// A bad scenario as itself, so that the exit code and the problem list see it.
 pub(crate) fn unwrap_scenario(err: RunError) -> anyhow::Error {
     match err {

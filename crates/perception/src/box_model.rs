@@ -33,14 +33,16 @@ pub struct Detected {
 }
 
 /// How much larger the range-independent errors are for an object at `range` metres with
-/// `points` returns: `(1 + range_growth * range) * max(1, sqrt(points_full / points))`.
+/// `points` returns: `(1 + range_growth * range) * max(1, sqrt(points_full / points)) *
+/// scale`.
 pub fn error_scale(params: &DetectorParams, range: f64, points: usize) -> f64 {
     (1.0 + params.range_growth * range) * sparsity(params, points)
 }
 
-/// `max(1, sqrt(points_full / points))`: errors grow as the points thin out.
+/// `max(1, sqrt(points_full / points)) * scale`: errors grow as the points thin out, and
+/// with the preset's scale.
 fn sparsity(params: &DetectorParams, points: usize) -> f64 {
-    (params.points_full / points.max(1) as f64).sqrt().max(1.0)
+    (params.points_full / points.max(1) as f64).sqrt().max(1.0) * params.scale
 }
 
 /// The random numbers one object's detection uses in one frame.
@@ -116,8 +118,8 @@ impl Draws {
 }
 
 /// The probability that `object` (at `range` from the sensor, with `points` returns) is
-/// missed: `base + per_m * range + occluded * (1 - seen) + 1 / (1 + (points / points_half)^2)`,
-/// clamped to [0, 1], where `seen = min(1, points / points_full)`.
+/// missed: `(base + per_m * range + occluded * (1 - seen) + 1 / (1 + (points /
+/// points_half)^2)) * scale`, clamped to [0, 1], where `seen = min(1, points / points_full)`.
 pub fn miss_probability(params: &DetectorParams, range: f64, points: usize) -> f64 {
     let miss = &params.miss;
     let seen = (points as f64 / params.points_full).min(1.0);
@@ -126,7 +128,8 @@ pub fn miss_probability(params: &DetectorParams, range: f64, points: usize) -> f
     } else {
         0.0
     };
-    (miss.base + miss.per_m * range + miss.occluded * (1.0 - seen) + sparse).clamp(0.0, 1.0)
+    let miss = miss.base + miss.per_m * range + miss.occluded * (1.0 - seen) + sparse;
+    (miss * params.scale).clamp(0.0, 1.0)
 }
 
 /// The detector's box for `object` seen from `sensor`; `None` when it is missed.
@@ -228,17 +231,18 @@ pub fn beside(
     draws: &ObjectDraws,
 ) -> Vec<Scored> {
     let fp = &params.false_positives;
+    let (split, ghost_rate) = (fp.split * params.scale, fp.ghost * params.scale);
     let score = |u: f64| 0.05 + u * (params.score.false_positive_max - 0.05);
     let axis = Vec2::from_angle(detected.theta());
     let mut out = Vec::new();
-    if object.gt_box.length() >= fp.split_length && draws.split.0 < fp.split {
+    if object.gt_box.length() >= fp.split_length && draws.split.0 < split {
         let rear = detected.center() - axis * (0.3 * detected.length());
         let bbox = Box2::new(rear, 0.4 * detected.length(), detected.width(), detected.theta())
             .expect("a part of a valid box");
         out.push(Scored { bbox, score: score(draws.split.1) });
     }
     let (ghost, side, ghost_score) = draws.ghost;
-    if ghost < fp.ghost {
+    if ghost < ghost_rate {
         let side = if side < 0.5 { 1.0 } else { -1.0 };
         let at = detected.center() + axis.perp() * (side * (detected.width() + 0.5));
         let bbox = Box2::new(at, detected.length(), detected.width(), detected.theta())

@@ -114,7 +114,7 @@ pub fn perceive(
         class: class.map(str::to_owned),
     }));
     let rng = noise.frame;
-    for _ in 0..draw::poisson(params.false_positives.per_frame, rng) {
+    for _ in 0..draw::poisson(params.false_positives.per_frame * params.scale, rng) {
         let (u, v, w, s) = (draw::unit(rng), draw::unit(rng), draw::unit(rng), draw::unit(rng));
         let at =
             view.sensor + Vec2::from_angle(std::f64::consts::TAU * v) * (view.range * u.sqrt());

@@ -80,6 +80,9 @@ pub struct ScenarioFile {
     nominal: Scenario,
     /// The detector preset the file names, read once (a preset's name is not swept).
     preset: Option<Preset>,
+    /// Presets given in memory, found by name before any file or built-in one
+    /// ([`ScenarioFile::with_preset`]).
+    overrides: Vec<(String, Preset)>,
 }
 
 /// A detector preset file, read; its sweeps are drawn per episode by [`Preset::params`].
@@ -98,6 +101,30 @@ impl Preset {
     /// Where it was read: the file's path, or `built-in preset NAME` ([`presets::BUILT_IN`]).
     pub fn origin(&self) -> &str {
         self.source.name()
+    }
+
+    /// The same preset with the number at `path` (dotted, `scale` or `box.range_sd`) set to
+    /// `value`: what a calibration tries without writing files. Comments are not kept.
+    ///
+    /// # Panics
+    /// If the preset's text does not parse (it parsed when it was read) or a table on `path`
+    /// is a value: callers name fields of [`DetectorParams`].
+    pub fn with_number(&self, path: &str, value: f64) -> Preset {
+        let mut table: toml::Table =
+            self.source.text().parse().expect("a preset that was read parses");
+        let mut keys: Vec<&str> = path.split('.').collect();
+        let last = keys.pop().expect("a non-empty path");
+        let mut at = &mut table;
+        for key in keys {
+            at = at
+                .entry(key)
+                .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+                .as_table_mut()
+                .expect("a preset's tables are tables");
+        }
+        at.insert(last.to_owned(), toml::Value::Float(value));
+        let text = toml::to_string(&table).expect("a TOML table of finite numbers serialises");
+        Preset { source: Source::new(format!("{} with {path} = {value}", self.origin()), text) }
     }
 
     /// The preset's parameters for `draw`, its problems located in its own file.
@@ -146,6 +173,7 @@ impl ScenarioFile {
             expect: Vec::new(),
             nominal: lower,
             preset,
+            overrides: Vec::new(),
         };
         probe.resolve(Draw::Lower)?;
         probe.resolve(Draw::Upper)?;
@@ -184,7 +212,19 @@ impl ScenarioFile {
     /// The detector preset `name` (as `perception.model.detector.preset` would name it), read
     /// beside this file.
     pub fn read_preset(&self, name: &str) -> Result<Preset, ScenarioError> {
+        if let Some((_, preset)) = self.overrides.iter().find(|(n, _)| n == name) {
+            return Ok(preset.clone());
+        }
         read_preset(&self.source, &self.presets, name, "perception.model.detector.preset")
+    }
+
+    /// The file with `preset` standing for the preset `name` wherever a study's
+    /// configuration names it ([`ScenarioFile::read_preset`]): a calibration tries
+    /// parameters without writing files.
+    pub fn with_preset(mut self, name: &str, preset: Preset) -> ScenarioFile {
+        self.overrides.retain(|(n, _)| n != name);
+        self.overrides.push((name.to_owned(), preset));
+        self
     }
 
     /// The detector preset the file's perception model names, read (`None`: the ground

@@ -60,12 +60,19 @@ pub enum ShapeKind {
 ///
 /// Errors scale with range and sparsity: a standard deviation `sd` below applies at range 0
 /// with plenty of points and becomes `sd * (1 + range_growth * range) * max(1,
-/// sqrt(points_full / points))`.
-#[derive(Clone, Debug, Default, PartialEq, Deserialize, JsonSchema)]
+/// sqrt(points_full / points))`, times `scale`.
+#[derive(Clone, Debug, PartialEq, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct DetectorParams {
     /// What detector this imitates.
     pub description: Option<String>,
+    /// Multiplies every error rate (default 1): each standard deviation of boxes and
+    /// StarPoly radii (not the biases), the miss probability and the false-positive rates
+    /// (clutter, split, ghost). The one knob by which presets that share an error model
+    /// differ, set from each detector's published accuracy (`egolab calibrate
+    /// --fit-scales`): a better detector errs less in every way, not only in its boxes.
+    #[serde(default = "one")]
+    pub scale: f64,
     /// Growth of every error with range, per metre (default 0).
     #[serde(default)]
     pub range_growth: f64,
@@ -90,6 +97,24 @@ pub struct DetectorParams {
     /// StarPoly radius errors.
     #[serde(default)]
     pub starpoly: StarNoise,
+}
+
+/// The defaults of a preset file that sets nothing: the annotated box, never missed.
+impl Default for DetectorParams {
+    fn default() -> Self {
+        DetectorParams {
+            description: None,
+            scale: one(),
+            range_growth: 0.0,
+            points_full: one(),
+            bbox: BoxNoise::default(),
+            track: TrackNoise::default(),
+            miss: Miss::default(),
+            false_positives: FalsePositives::default(),
+            score: Score::default(),
+            starpoly: StarNoise::default(),
+        }
+    }
 }
 
 /// Errors of a box (all default 0: the annotated box).

@@ -39,4 +39,29 @@ mod tests {
             assert_eq!(std::fs::read_to_string(format!("{dir}/{name}.toml")).unwrap(), text);
         }
     }
+
+    /// The detector presets share one error model and differ only by `scale` (and their
+    /// description): a preset whose numbers drift from `pvrcnn-like`'s writes a finding in.
+    #[test]
+    fn every_detector_preset_is_the_shared_model_with_its_own_scale() {
+        let params = |name: &str| {
+            let mut p = crate::Preset::built_in(name).unwrap().params(crate::Draw::Lower).unwrap();
+            let scale = p.scale;
+            (p.scale, p.description) = (1.0, None);
+            (p, scale)
+        };
+        let (shared, shared_scale) = params("pvrcnn-like");
+        assert_eq!(shared_scale, 1.0);
+        // Each scale is the one `egolab calibrate --fit-scales` reported, as the committed
+        // report's row of the preset gives it (four decimals).
+        let report = concat!(env!("CARGO_MANIFEST_DIR"), "/../../reports/preset-scales.md");
+        let report = std::fs::read_to_string(report).unwrap();
+        for name in ["mvf-5frame-like", "mvf-like", "pointpillars-like"] {
+            let (model, scale) = params(name);
+            assert_eq!(model, shared, "{name}");
+            let row = report.lines().find(|l| l.contains(&format!("| {name} |"))).unwrap();
+            let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+            assert_eq!(cells[5], format!("{scale:.4}"), "{name}: {row}");
+        }
+    }
 }

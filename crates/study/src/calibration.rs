@@ -3,10 +3,12 @@
 //! parameters were fitted to and those held out, at several seeds.
 //!
 //! - Fitted: Table 2's box and StarPoly cells of `pvrcnn-like` and `gt-box` (mSDE at t = 0
-//!   of known pairs by ground-truth distance) and the orderings StarPoly < box.
+//!   of known pairs by ground-truth distance) and the orderings StarPoly < box; each other
+//!   detector preset's missing IoU-AP over `pvrcnn-like`'s in the published proportion
+//!   (what [`fit_scales`] fits).
 //! - Held out: Table 2's CVC cells and their orderings against the box (CVC below the box
-//!   near, above it far); Table 3 (IoU-AP and SDE-APD of each detector preset's boxes, and the
-//!   detectors' order by SDE-APD); the lat/lon composition of `pvrcnn-like`'s SDE. Table 1
+//!   near, above it far); Table 3's SDE-APD of each detector preset's boxes and the
+//!   detectors' order by it; the lat/lon composition of `pvrcnn-like`'s SDE. Table 1
 //!   needs collision cases over a horizon, which this scene does not score: the study's
 //!   `realism` table reports it.
 //!
@@ -16,7 +18,7 @@
 
 use crate::correlation::{Configuration, StudyOptions, shape_name, study};
 use crate::error::RunError;
-use crate::paper::{COMPOSITION, TABLE2, TABLE3};
+use crate::paper::{COMPOSITION, TABLE2, TABLE3, Table3Row};
 use egolab_metrics::SdeSummary;
 use egolab_scenario::{BUCKETS, ScenarioFile, ShapeKind};
 use std::fmt::Write;
@@ -24,6 +26,9 @@ use std::fmt::Write;
 /// How far a Table 2 cell or a composition value may be from the paper's, relative (issue 5:
 /// 25%).
 pub const TOLERANCE: f64 = 0.25;
+/// How far a preset's missing IoU-AP over the shared model's may be from the published
+/// ratio, relative: what `--fit-scales` fits.
+pub const SCALE_TOLERANCE: f64 = 0.1;
 /// How far an AP may be from the paper's, absolute.
 pub const AP_TOLERANCE: f64 = 0.05;
 /// How far the share of pairs whose lateral part is the larger may be from the paper's 52%.
@@ -146,6 +151,137 @@ pub fn calibrate(
     Ok(Calibration { seeds: measured, checks })
 }
 
+/// The preset whose error model every detector preset shares, each with its own `scale`.
+pub const SHARED_MODEL: &str = "pvrcnn-like";
+
+/// The name a trial preset goes by while its scale is fitted.
+const TRIAL: &str = "scale-trial";
+
+/// One detector preset's noise scale, fitted to its published IoU-AP.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScaleFit {
+    /// The paper's row of the detector.
+    pub row: Table3Row,
+    /// The IoU-AP sought on the calibration scene.
+    pub target: f64,
+    /// The scale found ([`SHARED_MODEL`]'s own is kept).
+    pub scale: f64,
+    /// Whether the bisection stopped at an end of its range (the target out of reach).
+    pub at_bound: bool,
+    /// IoU-AP and SDE-APD of the shared model at that scale.
+    pub iou_ap: Option<f64>,
+    /// SDE-APD there: an outcome, not fitted.
+    pub sde_apd: Option<f64>,
+}
+
+/// Halvings of the bisection on `log2(scale)` over [-4, 4]: the scale to within a factor of
+/// 2^(8 / 2^12), 0.14%.
+const BISECTIONS: u32 = 12;
+
+/// Each detector of [`TABLE3`] as [`SHARED_MODEL`]'s error model with every error rate
+/// (standard deviations, misses, false positives: `DetectorParams::scale`) times one scale, the scale set so that its box IoU-AP on `file` is its
+/// published one, in the following sense. The calibration scene holds objects within 40 m
+/// and Waymo's validation set objects to 75 m and beyond, where IoU-AP is lost, so absolute
+/// IoU-AP cannot be matched; the shared model's own level is fixed by Table 2 (PV-RCNN's
+/// boxes, fitted), and each other detector's missing AP, `1 - IoU-AP`, is set in the
+/// published proportion to PV-RCNN's: `target = 1 - (1 - ap_pv) (1 - AP_d) / (1 - AP_pv)`
+/// with `ap_pv` ours and `AP` published. IoU-AP falls as the scale grows; the scale is
+/// bisected on `log2(scale)` in [-4, 4], with the file's seed and common random numbers.
+/// SDE-APD at the fitted scale is an outcome to compare with the paper's Table 3.
+pub fn fit_scales(file: &ScenarioFile, episodes: Option<u64>) -> Result<Vec<ScaleFit>, RunError> {
+    let shared = file.read_preset(SHARED_MODEL)?;
+    let own_scale = shared.params(egolab_scenario::Draw::Lower)?.scale;
+    let measure = |scale: f64| -> Result<(Option<f64>, Option<f64>), RunError> {
+        let trial = file.clone().with_preset(TRIAL, shared.with_number("scale", scale));
+        let configurations = [Configuration { preset: TRIAL.to_owned(), shape: ShapeKind::Box }];
+        let options = StudyOptions {
+            episodes,
+            seed: None,
+            configurations: &configurations,
+            records: false,
+            progress: None,
+            closed_loop: false,
+        };
+        let report = study(&[(&trial).into()], options)?.results[0].evaluation.finish();
+        Ok((report.iou_ap, report.sde_apd))
+    };
+    let (pv_ap, pv_apd) = measure(own_scale)?;
+    let pv_ap = pv_ap.unwrap_or(0.0);
+    let published = TABLE3.iter().find(|r| r.preset == SHARED_MODEL).expect("in Table 3").iou_ap;
+    TABLE3
+        .iter()
+        .map(|row| {
+            if row.preset == SHARED_MODEL {
+                return Ok(ScaleFit {
+                    row: *row,
+                    target: pv_ap,
+                    scale: own_scale,
+                    at_bound: false,
+                    iou_ap: Some(pv_ap),
+                    sde_apd: pv_apd,
+                });
+            }
+            let target = 1.0 - (1.0 - pv_ap) * (1.0 - row.iou_ap) / (1.0 - published);
+            let (mut lo, mut hi) = (-4.0f64, 4.0f64);
+            for _ in 0..BISECTIONS {
+                let mid = 0.5 * (lo + hi);
+                let (ap, _) = measure(mid.exp2())?;
+                if ap.unwrap_or(0.0) > target { lo = mid } else { hi = mid }
+            }
+            let scale = (0.5 * (lo + hi)).exp2();
+            let (iou_ap, sde_apd) = measure(scale)?;
+            Ok(ScaleFit {
+                row: *row,
+                target,
+                scale,
+                at_bound: lo == -4.0 || hi == 4.0,
+                iou_ap,
+                sde_apd,
+            })
+        })
+        .collect()
+}
+
+/// The scale fit's report, Markdown.
+pub fn render_scales(fits: &[ScaleFit], scenario: &str, episodes: u64) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "# Calibration of the perception models: detector presets from published accuracy\n"
+    );
+    let _ = writeln!(
+        s,
+        "`egolab calibrate {scenario} --fit-scales` ({episodes} episodes, the file's seed). Every detector preset is `{SHARED_MODEL}`'s error model with every error rate (its standard deviations, miss probability and false-positive rates) times one `scale`, set so that the preset's box IoU-AP on this scene stands to `{SHARED_MODEL}`'s as the published IoU-AP (the paper's Table 3) does: the missing AP `1 - IoU-AP` in the published proportion (this scene's objects are within 40 m, Waymo's reach 75 m and beyond, so absolute IoU-AP cannot be matched; `{SHARED_MODEL}`'s own level is fixed by Table 2). SDE-APD is not fitted: it is the outcome to compare.\n"
+    );
+    let _ = writeln!(
+        s,
+        "| detector | preset | published IoU-AP | target here | scale | IoU-AP here | SDE-APD here | paper SDE-APD |"
+    );
+    let _ = writeln!(s, "|---|---|---:|---:|---:|---:|---:|---:|");
+    for fit in fits {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {:.3} | {:.3} | {:.4}{} | {} | {} | {:.3} |",
+            fit.row.detector,
+            fit.row.preset,
+            fit.row.iou_ap,
+            fit.target,
+            fit.scale,
+            if fit.at_bound { " (at the bound)" } else { "" },
+            f3(fit.iou_ap),
+            f3(fit.sde_apd),
+            fit.row.sde_apd
+        );
+    }
+    let mut ours: Vec<&ScaleFit> = fits.iter().collect();
+    ours.sort_by(|a, b| {
+        b.sde_apd.unwrap_or(f64::NEG_INFINITY).total_cmp(&a.sde_apd.unwrap_or(f64::NEG_INFINITY))
+    });
+    let ours: Vec<&str> = ours.iter().map(|f| f.row.detector).collect();
+    let _ = writeln!(s, "\nBy SDE-APD, the paper: {}; ours: {}.", paper_order(), ours.join(" > "));
+    s
+}
+
 /// Whether `ours` is within `tolerance` of `paper`, relative.
 fn near(ours: Option<f64>, paper: f64, tolerance: f64) -> bool {
     ours.is_some_and(|v| (v - paper).abs() <= tolerance * paper)
@@ -195,17 +331,27 @@ fn checks(m: &Measured) -> Vec<(String, bool, bool)> {
         };
         out.push((format!("Table 2, {want} in {b}"), false, ok));
     }
+    let shared = TABLE3.iter().position(|r| r.preset == SHARED_MODEL).expect("in Table 3");
+    let shared_ap = m.table3[shared].0;
     for (row, (iou_ap, sde_apd)) in TABLE3.iter().zip(&m.table3) {
         let within =
             |ours: Option<f64>, paper: f64| ours.is_some_and(|v| (v - paper).abs() <= AP_TOLERANCE);
-        out.push((
-            format!(
-                "Table 3, {} ({}) IoU-AP: within {AP_TOLERANCE} of {}",
-                row.preset, row.detector, row.iou_ap
-            ),
-            false,
-            within(*iou_ap, row.iou_ap),
-        ));
+        if row.preset != SHARED_MODEL {
+            // What --fit-scales fits: the missing IoU-AP in the published proportion to the
+            // shared model's.
+            let published = (1.0 - row.iou_ap) / (1.0 - TABLE3[shared].iou_ap);
+            let ours = iou_ap.zip(shared_ap).map(|(d, pv)| (1.0 - d) / (1.0 - pv));
+            out.push((
+                format!(
+                    "Table 3, {} ({}) missing IoU-AP over {SHARED_MODEL}'s: within {:.0}% of the published ratio {published:.3}",
+                    row.preset,
+                    row.detector,
+                    100.0 * SCALE_TOLERANCE
+                ),
+                true,
+                near(ours, published, SCALE_TOLERANCE),
+            ));
+        }
         out.push((
             format!(
                 "Table 3, {} ({}) SDE-APD: within {AP_TOLERANCE} of {}",
@@ -220,28 +366,38 @@ fn checks(m: &Measured) -> Vec<(String, bool, bool)> {
         false,
         order_by_sde_apd(m).is_some_and(|order| order == paper_order()),
     ));
-    let c = &m.composition;
-    for (what, ours, paper) in [
-        ("mean |SDE_lat|", c.lat_mean, COMPOSITION[0]),
-        ("median |SDE_lat|", c.lat_median, COMPOSITION[1]),
-        ("mean |SDE_lon|", c.lon_mean, COMPOSITION[2]),
-        ("median |SDE_lon|", c.lon_median, COMPOSITION[3]),
-    ] {
+    for (what, get, paper) in composition_rows() {
+        let ours = get(&m.composition);
+        let (holds, within) = if what.starts_with("share") {
+            (
+                ours.is_some_and(|v| (v - paper).abs() <= SHARE_TOLERANCE),
+                format!("{SHARE_TOLERANCE}"),
+            )
+        } else {
+            (near(ours, paper, TOLERANCE), "25%".to_owned())
+        };
         out.push((
-            format!("composition, pvrcnn-like box {what}: within 25% of {paper} m"),
+            format!("composition, pvrcnn-like box {what}: within {within} of {paper}"),
             false,
-            near(ours, paper, TOLERANCE),
+            holds,
         ));
     }
-    out.push((
-        format!(
-            "composition, pvrcnn-like box, share with the lateral part the larger: within {SHARE_TOLERANCE} of {}",
-            COMPOSITION[4]
-        ),
-        false,
-        lateral_share(c).is_some_and(|s| (s - COMPOSITION[4]).abs() <= SHARE_TOLERANCE),
-    ));
     out
+}
+
+/// A statistic of the composition.
+type Statistic = fn(&SdeSummary) -> Option<f64>;
+
+/// The composition's statistics as the calibration reports and checks them, with the paper's
+/// values ([`COMPOSITION`]).
+fn composition_rows() -> [(&'static str, Statistic, f64); 5] {
+    [
+        ("mean abs(SDE_lat), m", |c| c.lat_mean, COMPOSITION[0]),
+        ("median abs(SDE_lat), m", |c| c.lat_median, COMPOSITION[1]),
+        ("mean abs(SDE_lon), m", |c| c.lon_mean, COMPOSITION[2]),
+        ("median abs(SDE_lon), m", |c| c.lon_median, COMPOSITION[3]),
+        ("share with the lateral part the larger", lateral_share, COMPOSITION[4]),
+    ]
 }
 
 /// The share of pairs whose lateral part is the larger.
@@ -299,7 +455,7 @@ impl Calibration {
         let _ = writeln!(s, "# Calibration of the perception models against the paper\n");
         let _ = writeln!(
             s,
-            "`egolab calibrate {scenario}`: {episodes} episodes per configuration at each of {} seeds ({}); the first is the file's, whose numbers the tables show, with the range over all seeds beside them. Ground truth is the aggregated lidar points. Fitted: Table 2's box and StarPoly cells and the orderings StarPoly < box (the exit code is theirs, at the file's seed). Held out: Table 2's CVC cells and orderings, Table 3 and the lat/lon composition; they may fail, and the checks below say where they hold. The shipped parameters come from the search of issue 5, which scored every Table 2 cell, the CVC ones included (`docs/perception-models.md`): for them only Table 3 and the composition are truly unseen.\n",
+            "`egolab calibrate {scenario}`: {episodes} episodes per configuration at each of {} seeds ({}); the first is the file's, whose numbers the tables show, with the range over all seeds beside them. Ground truth is the aggregated lidar points. Fitted: Table 2's box and StarPoly cells and the orderings StarPoly < box, and each detector preset's missing IoU-AP over pvrcnn-like's in the published proportion (`egolab calibrate --fit-scales`, `reports/preset-scales.md`); the exit code is theirs, at the file's seed. Held out: Table 2's CVC cells and orderings, Table 3's SDE-APD and the detectors' order by it, and the lat/lon composition; they may fail, and the checks below say where they hold. The shared error model's parameters come from the search of issue 5, which scored every Table 2 cell, the CVC ones included (`docs/perception-models.md`): for them only Table 3's SDE-APD and the composition are truly unseen. Absolute IoU-AP cannot be matched on this scene (its objects are within 40 m, Waymo's reach 75 m and beyond).\n",
             self.seeds.len(),
             seeds.join(", ")
         );
@@ -335,7 +491,10 @@ impl Calibration {
                 cells.join(" | ")
             );
         }
-        let _ = writeln!(s, "\n## Table 3: each detector preset's boxes (held out)\n");
+        let _ = writeln!(
+            s,
+            "\n## Table 3: each detector preset's boxes (IoU-AP fitted in proportion, SDE-APD held out)\n"
+        );
         let _ = writeln!(s, "Ours at the file's seed (range over seeds) / the paper's.\n");
         let _ = writeln!(s, "| detector | preset | IoU-AP | SDE-APD |");
         let _ = writeln!(s, "|---|---|---:|---:|");
@@ -370,20 +529,12 @@ impl Calibration {
         let _ = writeln!(s, "## Composition of `pvrcnn-like` box SDE at t = 0 (held out)\n");
         let _ = writeln!(s, "| statistic | ours | range over seeds | paper |");
         let _ = writeln!(s, "|---|---:|---:|---:|");
-        let c = |m: &Measured| m.composition;
-        let rows: [(&str, fn(&SdeSummary) -> Option<f64>, f64); 5] = [
-            ("mean abs(SDE_lat), m", |c| c.lat_mean, COMPOSITION[0]),
-            ("median abs(SDE_lat), m", |c| c.lat_median, COMPOSITION[1]),
-            ("mean abs(SDE_lon), m", |c| c.lon_mean, COMPOSITION[2]),
-            ("median abs(SDE_lon), m", |c| c.lon_median, COMPOSITION[3]),
-            ("share with the lateral part the larger", lateral_share, COMPOSITION[4]),
-        ];
-        for (what, get, paper) in rows {
+        for (what, get, paper) in composition_rows() {
             let _ = writeln!(
                 s,
                 "| {what} | {} | {} | {paper:.3} |",
-                f3(get(&c(first))),
-                range(self.seeds.iter().map(|m| get(&c(m))))
+                f3(get(&first.composition)),
+                range(self.seeds.iter().map(|m| get(&m.composition)))
             );
         }
         let _ = writeln!(s, "\n## Checks\n");
@@ -452,10 +603,10 @@ mod tests {
     #[test]
     fn the_papers_own_numbers_pass_every_check_and_each_departure_fails_its_own() {
         // The paper's Table 2 has CVC above box only from 10 m (0.155 > 0.140), which is
-        // what the orderings ask: its own numbers pass all 46 checks (24 cells, 8
-        // orderings, 8 APs, 1 order, 5 composition values).
+        // what the orderings ask: its own numbers pass all 45 checks (24 cells, 8
+        // orderings, 3 IoU-AP ratios, 4 SDE-APDs, 1 order, 5 composition values).
         let paper = measured(|_| {});
-        assert_eq!(checks(&paper).len(), 46);
+        assert_eq!(checks(&paper).len(), 45);
         assert_eq!(failing(&paper), Vec::<String>::new());
         // 26% above a cell fails that cell alone (and not its ordering: 0.107 x 1.26 = 0.135
         // stays above the StarPoly's 0.063 and the CVC's 0.090).
@@ -472,10 +623,7 @@ mod tests {
                 "Table 3, detectors in the paper's order by SDE-APD (5F-MVF++ > MVF++ > PointPillars > PV-RCNN)"
             ]
         );
-        assert_eq!(
-            order_by_sde_apd(&better).unwrap(),
-            "5F-MVF++ > PV-RCNN > MVF++ > PointPillars"
-        );
+        assert_eq!(order_by_sde_apd(&better).unwrap(), "5F-MVF++ > PV-RCNN > MVF++ > PointPillars");
         // 70% lateral is 0.18 from 0.52: outside 0.1.
         let lateral = measured(|m| (m.composition.lat_max, m.composition.lon_max) = (70, 30));
         assert_eq!(failing(&lateral).len(), 1);

@@ -230,3 +230,19 @@ fn long_vehicles_split_and_ghosts_appear_beside_at_their_rates() {
     assert!((ghosts as f64 - 400.0).abs() < 4.0 * 19.0, "{ghosts}");
     assert_eq!(car_splits, 0);
 }
+
+#[test]
+fn scale_multiplies_every_error_rate_but_not_the_biases() {
+    // scale 2: range_sd 0.05 becomes 0.1 m (4000 draws: sd within 5%); a miss probability of
+    // 0.1 becomes 0.2 (sd 0.0063); the 0.2 m length bias stays 0.2 m.
+    let mut p = params();
+    (p.scale, p.bbox.range_sd, p.miss.base, p.bbox.length_bias) = (2.0, 0.05, 0.1, 0.2);
+    let gt = Box2::new(Vec2::new(12.0, 0.0), 4.5, 1.9, 0.0).unwrap();
+    let detected = detect_many(&gt, 50, &p, 4000, 12);
+    let missed = detected.iter().filter(|d| d.is_none()).count() as f64 / 4000.0;
+    assert!((missed - 0.2).abs() < 4.0 * 0.0063, "{missed}");
+    let found: Vec<Box2> = detected.iter().flatten().map(|d| d.scored.bbox).collect();
+    let xs: Vec<f64> = found.iter().map(|b| b.center().x).collect();
+    assert!((sd(&xs) / 0.1 - 1.0).abs() < 0.05, "{}", sd(&xs));
+    assert!(found.iter().all(|b| (b.length() - 4.7).abs() < 1e-12));
+}

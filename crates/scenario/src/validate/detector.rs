@@ -7,6 +7,7 @@ use crate::perception::DetectorParams;
 /// Every problem in a detector preset (paths inside the preset file).
 pub(crate) fn detector(params: &DetectorParams) -> Vec<FieldProblem> {
     let mut check = Check::default();
+    check.positive("scale", params.scale);
     check.non_negative("range_growth", params.range_growth);
     if params.points_full < 1.0 {
         check.fail("points_full", format!("must be at least 1, found {}", params.points_full));
