@@ -116,8 +116,8 @@ pub fn calibrate(
             };
             let study = study(&[file.into()], options)?;
             let reports: Vec<_> = study.results.iter().map(|r| r.evaluation.finish()).collect();
-            let pvrcnn_box = table3_index
-                [TABLE3.iter().position(|r| r.preset == "pvrcnn-like").expect("in Table 3")];
+            let shared_box = table3_index
+                [TABLE3.iter().position(|r| r.preset == SHARED_MODEL).expect("in Table 3")];
             Ok(Measured {
                 seed,
                 table2: study.results[..TABLE2.len()]
@@ -134,7 +134,7 @@ pub fn calibrate(
                     .iter()
                     .map(|&i| (reports[i].iou_ap, reports[i].sde_apd))
                     .collect(),
-                composition: reports[pvrcnn_box].sde_summary,
+                composition: reports[shared_box].sde_summary,
             })
         })
         .collect::<Result<Vec<Measured>, RunError>>()?;
@@ -168,7 +168,7 @@ pub struct ScaleFit {
     pub scale: f64,
     /// Whether the bisection stopped at an end of its range (the target out of reach).
     pub at_bound: bool,
-    /// IoU-AP and SDE-APD of the shared model at that scale.
+    /// IoU-AP of the shared model at that scale.
     pub iou_ap: Option<f64>,
     /// SDE-APD there: an outcome, not fitted.
     pub sde_apd: Option<f64>,
