@@ -96,8 +96,21 @@ pub enum Command {
         /// Instead, fit each detector preset's noise `scale` to its published IoU-AP (the
         /// shared error model of pvrcnn-like, bisected at the file's seed) and report the
         /// scales with the SDE-APD they give.
-        #[arg(long = "fit-scales", conflicts_with = "seeds")]
+        #[arg(long = "fit-scales", conflicts_with_all = ["seeds", "search"])]
         fit_scales: bool,
+        /// Instead, search the shared error model's and gt-box's StarPoly parameters for N
+        /// steps, scored on the fitted Table 2 cells alone, and report the best point (the
+        /// presets are not changed).
+        #[arg(
+            long,
+            value_name = "N",
+            conflicts_with = "seeds",
+            value_parser = clap::value_parser!(u64).range(1..=100_000)
+        )]
+        search: Option<u64>,
+        /// The search's seed.
+        #[arg(long = "search-seed", value_name = "SEED", default_value_t = 1, requires = "search")]
+        search_seed: u64,
         /// Write the report to FILE (atomically; "-": stdout) instead of stdout.
         #[arg(long, value_name = "FILE")]
         out: Option<PathBuf>,

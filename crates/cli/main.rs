@@ -40,7 +40,16 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
         Command::Run(args) => run::run(&args),
         Command::Study(args) => study::study(&args),
         Command::Check(args) => check::check(&args),
-        Command::Calibrate { scenario, episodes, seeds, fit_scales, out, force } => {
+        Command::Calibrate {
+            scenario,
+            episodes,
+            seeds,
+            fit_scales,
+            search,
+            search_seed,
+            out,
+            force,
+        } => {
             let target = out.as_deref().map(|path| output::Target {
                 flag: "--out",
                 path,
@@ -49,6 +58,8 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
             });
             if fit_scales {
                 run::fit_scales(&scenario, episodes, target)
+            } else if let Some(iterations) = search {
+                run::search(&scenario, episodes, (iterations, search_seed), target)
             } else {
                 run::calibrate(&scenario, (episodes, seeds), target)
             }

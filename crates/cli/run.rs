@@ -171,6 +171,24 @@ pub fn fit_scales(
     Ok(exit::OK)
 }
 
+/// `egolab calibrate --search N`: the seeded parameter search on the fitted statistics.
+pub fn search(
+    scenario: &Path,
+    episodes: Option<u64>,
+    (iterations, seed): (u64, u64),
+    out: Option<output::Target<'_, output::FileKind>>,
+) -> anyhow::Result<u8> {
+    if let Some(target) = out.filter(|t| !t.is_stdout()) {
+        target.check_file()?;
+    }
+    let file = Import::default().load(scenario)?;
+    let found =
+        egolab_study::search::search(&file, episodes, iterations, seed).map_err(unwrap_scenario)?;
+    let text = found.render(&scenario.display().to_string(), episodes.unwrap_or(file.episodes()));
+    output::emit(out, |w| w.write_all(text.as_bytes()))?;
+    Ok(exit::OK)
+}
+
 /// A bad scenario as itself, so that the exit code and the problem list see it.
 pub(crate) fn unwrap_scenario(err: RunError) -> anyhow::Error {
     match err {

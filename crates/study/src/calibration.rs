@@ -422,7 +422,7 @@ fn order_by_sde_apd(m: &Measured) -> Option<String> {
     Some(scored.iter().map(|(_, d)| *d).collect::<Vec<_>>().join(" > "))
 }
 
-fn bucket_name(bucket: usize) -> String {
+pub(crate) fn bucket_name(bucket: usize) -> String {
     let [lo, hi] = BUCKETS[bucket];
     format!("[{lo}, {hi}) m")
 }

@@ -41,6 +41,7 @@ pub mod frames;
 pub mod paper;
 mod plan;
 mod run;
+pub mod search;
 
 pub use error::RunError;
 pub use plan::check;
