@@ -131,7 +131,10 @@ fn area(ranked: impl Iterator<Item = (bool, f64)>, idg: f64, interp: Interp) -> 
                 sum += (recall - previous_recall) * precision;
                 previous_recall = recall;
             }
-            sum
+            // The true area is at most 1; with weights, the running sum of true positives'
+            // weights can overtake the (exactly summed) ground-truth weight by an ulp, and the
+            // area with it (the fuzzer found 1.0000000000000002). Within the spec's 1e-9.
+            sum.min(1.0)
         }
         Interp::Point101 => {
             let mut sum = 0.0;
@@ -156,6 +159,19 @@ mod tests {
             a.add_detection(score, 0, i, tp, 1.0);
         }
         a
+    }
+
+    #[test]
+    fn weighted_recall_rounding_never_lifts_the_area_above_one() {
+        // Ground-truth weights 0.1, 0.2, 0.3 sum exactly to the double 0.6; the detections'
+        // running sum 0.1 + 0.2 + 0.3 is 0.6000000000000001, a recall of 1 + 2e-16. Every
+        // detection is a true positive: the area is 1.
+        let mut a = ApAccumulator::default();
+        for (i, w) in [0.1, 0.2, 0.3].into_iter().enumerate() {
+            a.add_ground_truth(w);
+            a.add_detection(0.9 - 0.1 * i as f64, 0, i, true, w);
+        }
+        assert_eq!(a.average_precision(Interp::AllPoint).apd, Some(1.0));
     }
 
     #[test]
