@@ -450,7 +450,6 @@ impl Calibration {
     /// The report, Markdown, fixed precision.
     pub fn render(&self, scenario: &str, episodes: u64) -> String {
         let mut s = String::new();
-        let first = &self.seeds[0];
         let seeds: Vec<String> = self.seeds.iter().map(|m| m.seed.to_string()).collect();
         let _ = writeln!(s, "# Calibration of the perception models against the paper\n");
         let _ = writeln!(
@@ -459,6 +458,16 @@ impl Calibration {
             self.seeds.len(),
             seeds.join(", ")
         );
+        self.table2_section(&mut s);
+        self.table3_section(&mut s);
+        self.composition_section(&mut s);
+        self.checks_section(&mut s);
+        s
+    }
+
+    /// Table 2 with each cell's range over the seeds.
+    fn table2_section(&self, s: &mut String) {
+        let first = &self.seeds[0];
         let _ = writeln!(s, "## Table 2: mSDE (m) by ground-truth distance\n");
         let _ = writeln!(
             s,
@@ -491,6 +500,11 @@ impl Calibration {
                 cells.join(" | ")
             );
         }
+    }
+
+    /// Table 3 and the detectors' order by SDE-APD at each seed.
+    fn table3_section(&self, s: &mut String) {
+        let first = &self.seeds[0];
         let _ = writeln!(
             s,
             "\n## Table 3: each detector preset's boxes (IoU-AP fitted in proportion, SDE-APD held out)\n"
@@ -526,6 +540,11 @@ impl Calibration {
             paper_order(),
             orders.join("; ")
         );
+    }
+
+    /// The lat/lon composition of the shared model's box SDE.
+    fn composition_section(&self, s: &mut String) {
+        let first = &self.seeds[0];
         let _ = writeln!(s, "## Composition of `pvrcnn-like` box SDE at t = 0 (held out)\n");
         let _ = writeln!(s, "| statistic | ours | range over seeds | paper |");
         let _ = writeln!(s, "|---|---:|---:|---:|");
@@ -537,6 +556,10 @@ impl Calibration {
                 range(self.seeds.iter().map(|m| get(&m.composition)))
             );
         }
+    }
+
+    /// The checks, fitted first, each with the seeds it holds at.
+    fn checks_section(&self, s: &mut String) {
         let _ = writeln!(s, "\n## Checks\n");
         let _ = writeln!(
             s,
@@ -564,7 +587,6 @@ impl Calibration {
                 if fitted { "fitted" } else { "held-out" }
             );
         }
-        s
     }
 }
 
