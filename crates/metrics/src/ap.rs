@@ -132,8 +132,9 @@ fn area(ranked: impl Iterator<Item = (bool, f64)>, idg: f64, interp: Interp) -> 
                 previous_recall = recall;
             }
             // The true area is at most 1; with weights, the running sum of true positives'
-            // weights can overtake the (exactly summed) ground-truth weight by an ulp, and the
-            // area with it (the fuzzer found 1.0000000000000002). Within the spec's 1e-9.
+            // weights can overtake the (exactly summed) ground-truth weight by a few ulps, and
+            // the area with it (the fuzzer found 1.0000000000000002, an NGSIM study
+            // 1.0000000000000018). Within the spec's 1e-9.
             sum.min(1.0)
         }
         Interp::Point101 => {
