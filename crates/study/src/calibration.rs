@@ -16,7 +16,7 @@
 //! `boundary = "points"`). Every seed's numbers come from one study in which each episode is
 //! simulated once for all configurations.
 
-use crate::correlation::{Configuration, StudyOptions, shape_name, study};
+use crate::correlation::{ConfigResult, Configuration, Study, StudyOptions, shape_name, study};
 use crate::error::RunError;
 use crate::paper::{COMPOSITION, TABLE2, TABLE3, Table3Row};
 use egolab_metrics::SdeSummary;
@@ -39,6 +39,30 @@ pub const SEEDS: u64 = 5;
 /// One Table 2 representation's cells at one seed: ours per bucket (`None`: no pairs there)
 /// and the number of pairs.
 pub type Cells = [(Option<f64>, usize); 4];
+
+/// A plain study of `file` with `configurations` (no records, progress or closed loop), at
+/// `seed` or the file's own: what every calibration step runs.
+pub(crate) fn plain_study(
+    file: &ScenarioFile,
+    configurations: &[Configuration],
+    episodes: Option<u64>,
+    seed: Option<u64>,
+) -> Result<Study, RunError> {
+    let options = StudyOptions {
+        episodes,
+        seed,
+        configurations,
+        records: false,
+        progress: None,
+        closed_loop: false,
+    };
+    study(&[file.into()], options)
+}
+
+/// One configuration's Table 2 cells: its mean SDE at t = 0 per bucket and its pairs.
+pub(crate) fn cells(result: &ConfigResult) -> Cells {
+    result.buckets.map(|(sum, n)| ((n > 0).then(|| sum / n as f64), n as usize))
+}
 
 /// What one seed's study measured.
 #[derive(Clone, Debug, PartialEq)]
@@ -106,26 +130,13 @@ pub fn calibrate(
     let first = file.seed();
     let measured = (first..first + seeds.max(1))
         .map(|seed| {
-            let options = StudyOptions {
-                episodes,
-                seed: Some(seed),
-                configurations: &configurations,
-                records: false,
-                progress: None,
-                closed_loop: false,
-            };
-            let study = study(&[file.into()], options)?;
+            let study = plain_study(file, &configurations, episodes, Some(seed))?;
             let reports: Vec<_> = study.results.iter().map(|r| r.evaluation.finish()).collect();
             let shared_box = table3_index
                 [TABLE3.iter().position(|r| r.preset == SHARED_MODEL).expect("in Table 3")];
             Ok(Measured {
                 seed,
-                table2: study.results[..TABLE2.len()]
-                    .iter()
-                    .map(|r| {
-                        r.buckets.map(|(sum, n)| ((n > 0).then(|| sum / n as f64), n as usize))
-                    })
-                    .collect(),
+                table2: study.results[..TABLE2.len()].iter().map(cells).collect(),
                 cvc: study.results[..TABLE2.len()]
                     .iter()
                     .map(|r| (r.counts.cvc, r.counts.cvc_fallbacks))
@@ -194,15 +205,8 @@ pub fn fit_scales(file: &ScenarioFile, episodes: Option<u64>) -> Result<Vec<Scal
     let measure = |scale: f64| -> Result<(Option<f64>, Option<f64>), RunError> {
         let trial = file.clone().with_preset(TRIAL, shared.with_number("scale", scale));
         let configurations = [Configuration { preset: TRIAL.to_owned(), shape: ShapeKind::Box }];
-        let options = StudyOptions {
-            episodes,
-            seed: None,
-            configurations: &configurations,
-            records: false,
-            progress: None,
-            closed_loop: false,
-        };
-        let report = study(&[(&trial).into()], options)?.results[0].evaluation.finish();
+        let report =
+            plain_study(&trial, &configurations, episodes, None)?.results[0].evaluation.finish();
         Ok((report.iou_ap, report.sde_apd))
     };
     let (pv_ap, pv_apd) = measure(own_scale)?;

@@ -6,8 +6,8 @@
 //! reviewed step, followed by `--fit-scales` and `egolab calibrate`, whose held-out checks
 //! then say what the fit did not see.
 
-use crate::calibration::{Cells, bucket_name};
-use crate::correlation::{Configuration, StudyOptions, shape_name, study};
+use crate::calibration::{Cells, bucket_name, cells, plain_study};
+use crate::correlation::{Configuration, shape_name};
 use crate::error::RunError;
 use crate::paper::TABLE2;
 use egolab_scenario::{DetectorParams, Draw, Preset, ScenarioFile, ShapeKind, draw};
@@ -162,20 +162,8 @@ fn fitted_cells(file: &ScenarioFile, episodes: Option<u64>) -> Result<Vec<Cells>
         .iter()
         .map(|&k| Configuration { preset: TABLE2[k].preset.to_owned(), shape: TABLE2[k].shape })
         .collect();
-    let options = StudyOptions {
-        episodes,
-        seed: None,
-        configurations: &configurations,
-        records: false,
-        progress: None,
-        closed_loop: false,
-    };
-    let study = study(&[file.into()], options)?;
-    Ok(study
-        .results
-        .iter()
-        .map(|r| r.buckets.map(|(sum, n)| ((n > 0).then(|| sum / n as f64), n as usize)))
-        .collect())
+    let study = plain_study(file, &configurations, episodes, None)?;
+    Ok(study.results.iter().map(cells).collect())
 }
 
 /// Search [`KNOBS`] for `iterations` steps from the presets `file` reads, scoring each point
