@@ -192,8 +192,14 @@ impl Episode {
                     v: state.v,
                     rear: ego_length / 2.0,
                 };
+                let ego_at = actors[0].motion.pose_at(then).map(|pose| pose.position);
                 if let Motion::Follow(motion) = &mut actors[follower.user].motion {
-                    follower.replan(motion, t, seen);
+                    // Followed while on the follower's route, within its lane.
+                    let on_route = ego_at.is_some_and(|p| {
+                        let seen_at = motion.route().path().project(p);
+                        seen_at.distance <= motion.route().width_at(seen_at.s) / 2.0
+                    });
+                    follower.replan(motion, t, on_route.then_some(seen));
                 }
             }
             if step % config.perception_every == 0 {

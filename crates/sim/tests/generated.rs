@@ -53,8 +53,10 @@ fn no_two_bodies_of_a_generated_scene_touch_in_a_whole_episode() {
     // anyone's. (Before the crosswalk and corner rules, 300 episodes of the default study had
     // 36 contacts between road users: vehicles and crosswalk pedestrians, sidewalk
     // pedestrians and crossing traffic, a cut-in and a double-parked van.) The ego changes
-    // lanes wherever it may (at the default rate it would in under 1% of the scenes).
-    let text = "seed = 5\nepisodes = 60\n[generate]\nego_lane_changes_per_km = 10.0\n";
+    // lanes wherever it may (at the default rate it would in under 1% of the scenes), and
+    // turns right at every green junction.
+    let text =
+        "seed = 5\nepisodes = 60\n[generate]\nego_lane_changes_per_km = 10.0\nright_turn = 1.0\n";
     let file = ScenarioFile::from_source(Source::new("gen.toml", text)).unwrap();
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get()) as u64;
     std::thread::scope(|scope| {

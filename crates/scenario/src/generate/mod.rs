@@ -101,6 +101,21 @@ pub struct Generate {
     /// oncoming traffic queue at the stop lines while the crossing road drives (default 0.6).
     #[serde(default = "default_red")]
     pub red: f64,
+    /// At a junction with the green light, probability that the ego's route turns right
+    /// there, from the outermost lane (default 0.3). An assumption: none of the sources at
+    /// hand counts how often urban routes turn at a junction; a third of the ways on at a
+    /// four-way junction is a right turn. Its followers slow behind it as behind any turning
+    /// car, and no cyclist is where it crosses the bike lane when it does (open loop cannot
+    /// yield: a right hook would be the script's, not the detector's).
+    #[serde(default = "default_right_turn")]
+    pub right_turn: f64,
+    /// The radius of the ego's path through a right turn, metres (default [8, 12]: a kerb
+    /// radius of 3 to 9 m, 10 to 15 ft being NACTO's Urban Street Design Guide's advice and
+    /// older corners larger, plus the lane's centre's distance from the kerb). It drives the
+    /// turn at the speed its lateral acceleration limit (`limits.lateral_acceleration`,
+    /// 3 m/s^2 by default) allows there: 4.9 to 6 m/s, about 20 km/h.
+    #[serde(default = "default_turn_radius")]
+    pub turn_radius: [f64; 2],
     /// How long the first vehicle of a queue stands, seconds (default [3, 8]).
     #[serde(default = "default_wait")]
     pub wait: [f64; 2],
@@ -197,6 +212,12 @@ fn default_ego_lane_change_duration() -> [f64; 2] {
 fn default_red() -> f64 {
     0.6
 }
+fn default_right_turn() -> f64 {
+    0.3
+}
+fn default_turn_radius() -> [f64; 2] {
+    [8.0, 12.0]
+}
 fn default_wait() -> [f64; 2] {
     [3.0, 8.0]
 }
@@ -255,6 +276,7 @@ impl Generate {
             ("density", self.density, 0.0, 60.0),
             ("occupancy", self.occupancy, 0.0, 1.0),
             ("wait", self.wait, 0.0, 30.0),
+            ("turn_radius", self.turn_radius, 6.0, 30.0),
             ("slowdown_to", self.slowdown_to, 0.0, 1.0),
             ("reaction", self.reaction, 0.0, 5.0),
             ("ego_lane_change_duration", self.ego_lane_change_duration, 3.0, 15.0),
@@ -283,6 +305,7 @@ impl Generate {
             ("cut_in", self.cut_in),
             ("slowdown", self.slowdown),
             ("red", self.red),
+            ("right_turn", self.right_turn),
         ];
         for (name, p) in chances {
             if !(0.0..=1.0).contains(&p) {

@@ -1,11 +1,12 @@
 //! One scene drawn from a [`Generate`]: its road, ego and objects as scenario text.
 //!
 //! Valid by construction: the road is parallel lanes (and at a junction a crossing road) of
-//! one layout, so every route is one lane and every lane change goes to the lane beside;
-//! vehicles of one lane drive one speed plan, so none runs into the one ahead, and are placed
-//! at least a longest body plus a gap apart; a vehicle that must stop is placed where it can;
-//! a cut-in and a double-parked van clear the stretch of lane they need. The tests draw 1,000
-//! scenes and check each reads, plans and runs.
+//! one layout, so every route is one lane (or the ego's right turn off it) and every lane
+//! change goes to the lane beside; vehicles of one lane drive one speed plan, so none runs
+//! into the one ahead, and are placed at least a longest body plus a gap apart; a vehicle that
+//! must stop is placed where it can; a cut-in, a double-parked van and a turning ego clear
+//! the stretch and the time they need. The tests draw 1,000 scenes and check each reads,
+//! plans and runs.
 
 use super::Generate;
 use crate::draw;
@@ -173,14 +174,27 @@ impl Layout {
             let (x, y, h) = self.end(offset);
             ((x, y, h + PI), self.pieces.iter().rev().map(|p| piece(p, -1.0)).collect())
         };
-        format!(
-            "[[road.lanes]]\nid = \"{id}\"\nstart = {{ x = {:?}, y = {:?}, heading = {:?} }}\nwidth = {width:?}\nsegments = [{}]\n\n",
-            start.0,
-            start.1,
-            start.2,
-            segments.join(", ")
-        )
+        lane_text(id, start, width, &segments.join(", "), &[])
     }
+}
+
+/// A `[[road.lanes]]` entry: its id, start pose `(x, y, heading)`, width, segments (TOML
+/// inline tables, comma-separated) and successors.
+fn lane_text(
+    id: &str,
+    (x, y, heading): (f64, f64, f64),
+    width: f64,
+    segments: &str,
+    successors: &[&str],
+) -> String {
+    let successors = if successors.is_empty() {
+        String::new()
+    } else {
+        format!("successors = {successors:?}\n")
+    };
+    format!(
+        "[[road.lanes]]\nid = \"{id}\"\nstart = {{ x = {x:?}, y = {y:?}, heading = {heading:?} }}\nwidth = {width:?}\nsegments = [{segments}]\n{successors}\n"
+    )
 }
 
 /// The distance from one moving vehicle to the next of its lane at `density` vehicles per
@@ -224,7 +238,7 @@ fn queue(waiting: &[(f64, f64)], line: f64, v: f64, wait: f64) -> Vec<Option<(f6
 fn write_lane(
     objects: &mut String,
     id: &dyn Fn(String) -> String,
-    (lane, kind): (&str, &str),
+    (lane, route, kind): (&str, &str, &str),
     movers: &[Mover],
     v: f64,
     (line, wait): (Option<f64>, f64),
@@ -232,7 +246,7 @@ fn write_lane(
 ) -> Option<(f64, f64)> {
     let Some(line) = line else {
         for (k, mv) in movers.iter().enumerate() {
-            write_mover(objects, &id(format!("{lane}-{k}")), (lane, kind), mv, v, None);
+            write_mover(objects, &id(format!("{lane}-{k}")), (route, kind), mv, v, None);
         }
         return None;
     };
@@ -246,19 +260,19 @@ fn write_lane(
         match before.iter().position(|&b| b == k) {
             Some(w) if stops[w].is_none() => {}
             Some(w) => {
-                write_mover(objects, &id(format!("{lane}-{k}")), (lane, kind), mv, v, stops[w])
+                write_mover(objects, &id(format!("{lane}-{k}")), (route, kind), mv, v, stops[w])
             }
-            None => write_mover(objects, &id(format!("{lane}-{k}")), (lane, kind), mv, v, None),
+            None => write_mover(objects, &id(format!("{lane}-{k}")), (route, kind), mv, v, None),
         }
     }
     ego.and_then(|_| stops[before.len()])
 }
 
-/// One mover's `[[objects]]` entry.
+/// One mover's `[[objects]]` entry, on `route` (a TOML array of lane ids).
 fn write_mover(
     objects: &mut String,
     id: &str,
-    (lane, kind): (&str, &str),
+    (route, kind): (&str, &str),
     mv: &Mover,
     v: f64,
     stop: Option<(f64, f64)>,
@@ -268,7 +282,7 @@ fn write_mover(
         mv.follows.map_or(String::new(), |r| format!("follows_ego = {{ reaction = {r:?} }}\n"));
     let _ = write!(
         objects,
-        "[[objects]]\nid = \"{id}\"\nvehicle = {{ type = \"{}\" }}\n{follows}behaviour.{kind} = {{ route = [\"{lane}\"], s = {:?}, speed = {v:?}{stops}{} }}\n\n",
+        "[[objects]]\nid = \"{id}\"\nvehicle = {{ type = \"{}\" }}\n{follows}behaviour.{kind} = {{ route = {route}, s = {:?}, speed = {v:?}{stops}{} }}\n\n",
         mv.body, mv.s, mv.more
     );
 }
@@ -299,6 +313,121 @@ impl Mover {
     /// lane): not between the line and a stretch it must keep off.
     fn clear_past(&self, line: f64, beyond: f64) -> bool {
         self.s < line || self.s - self.half() > beyond
+    }
+}
+
+/// A slowdown passed down a lane: the ego (at [`EGO_S`]) and each of `movers` before `front`
+/// along the lane, front first, slow from `v` to `slow` and back `hold` s later, the first at
+/// `start` and each next one `delay` s after the one ahead (a reaction time; the ego is one
+/// of them), so every gap shrinks by (`v` - `slow`) x `delay` and comes back. The delay is
+/// capped so that no gap closes below 1 m (each bumper gap taken as the centres' distance
+/// less the longest light body: the ego's lane carries no heavy one). Sets the movers' speed
+/// changes and returns the ego's.
+fn pass_down(
+    movers: &mut [Mover],
+    front: f64,
+    (v, slow): (f64, f64),
+    (start, hold, delay): (f64, f64, f64),
+) -> String {
+    let mut order: Vec<Option<usize>> =
+        (0..movers.len()).filter(|&k| movers[k].s < front).map(Some).collect();
+    order.push(None);
+    let at = |who: &Option<usize>| who.map_or(EGO_S, |k| movers[k].s);
+    order.sort_by(|a, b| at(b).total_cmp(&at(a)));
+    let least_gap =
+        order.windows(2).map(|w| at(&w[0]) - at(&w[1]) - LIGHT_MAX_M).fold(f64::INFINITY, f64::min);
+    let delay = delay.min((least_gap - 1.0) / (v - slow).max(1e-9)).max(0.0);
+    let mut ego = String::new();
+    for (rank, who) in order.into_iter().enumerate() {
+        let t = start + delay * rank as f64;
+        let more = format!(
+            ", speed_changes = [{{ at = {t:?}, speed = {slow:?} }}, {{ at = {:?}, speed = {v:?} }}]",
+            t + hold
+        );
+        match who {
+            Some(k) => movers[k].more = more,
+            None => ego = more,
+        }
+    }
+    ego
+}
+
+/// How far before a turn's arc the ego is down to the turn's speed, metres.
+const TURN_READY_M: f64 = 6.0;
+/// The exit lane's length beyond a right turn, metres: more than the ego covers in an
+/// episode.
+const EXIT_M: f64 = 400.0;
+/// How near a pedestrian may stand to the rear axle's path through a turn, metres: half a
+/// car with its mirrors (1.1 m), what its front sweeps outside the path and its rear cuts
+/// inside it on an 8 m radius (0.8 m), half a pedestrian (0.6 m) and 0.5 m.
+const TURN_CLEAR_M: f64 = 3.0;
+
+/// The ego's right turn at the junction: off lane f0 (at lateral offset `y`) at `start` along
+/// it, a quarter turn of `radius` to the right, onto the crossing road's southbound lane at
+/// `exit_x`.
+struct Turn {
+    radius: f64,
+    start: f64,
+    exit_x: f64,
+    y: f64,
+}
+
+/// When and how fast the ego drives a turn, its times in seconds.
+struct TurnPlan {
+    /// The turn's speed, m/s.
+    speed: f64,
+    /// When it starts to slow.
+    brake: f64,
+    /// When its centre reaches the arc.
+    at: f64,
+    /// When its longest body is past the arc's end, and it speeds up again.
+    out: f64,
+}
+
+impl Turn {
+    /// The lanes of the turn, in place of lane f0: f0 up to the arc, f0-on straight on from
+    /// there, turn-r (the arc) and exit-r south from its end.
+    fn lanes(&self, w: f64) -> String {
+        let line = |l: f64| format!("{{ line = {l:?} }}");
+        let arc = format!("{{ arc = {{ radius = {:?}, angle = {:?} }} }}", self.radius, -PI / 2.0);
+        let mut out =
+            lane_text("f0", (0.0, self.y, 0.0), w, &line(self.start), &["f0-on", "turn-r"]);
+        out += &lane_text("f0-on", (self.start, self.y, 0.0), w, &line(ROAD_M - self.start), &[]);
+        out += &lane_text("turn-r", (self.start, self.y, 0.0), w, &arc, &["exit-r"]);
+        let exit = (self.exit_x, self.y - self.radius, -PI / 2.0);
+        out += &lane_text("exit-r", exit, w, &line(EXIT_M), &[]);
+        out
+    }
+
+    /// The ego's plan from [`EGO_S`] at `v`: the turn at the speed its lateral acceleration
+    /// limit allows on the arc, reached [`TURN_READY_M`] before it. Ruckig's time-optimal
+    /// change of speed between two rests of acceleration takes `dv / a + a / j` (or
+    /// `2 sqrt(dv / j)` when it never reaches the braking limit `a`) and is point-symmetric,
+    /// so that its mean speed is the two speeds' mean.
+    fn plan(&self, v: f64) -> TurnPlan {
+        let limits = crate::Limits::default();
+        let speed = (limits.lateral_acceleration * self.radius).sqrt().min(v);
+        let (dv, a, j) = (v - speed, limits.deceleration, limits.jerk);
+        let change = if dv >= a * a / j { dv / a + a / j } else { 2.0 * (dv / j).sqrt() };
+        let braking = (v + speed) / 2.0 * change;
+        let brake = ((self.start - TURN_READY_M - EGO_S - braking) / v).max(0.0);
+        let at = brake + change + TURN_READY_M / speed;
+        let out = at + (PI / 2.0 * self.radius + LIGHT_MAX_M) / speed;
+        TurnPlan { speed, brake, at, out }
+    }
+
+    /// The least distance from `(x, y)` to the path through the turn: the arc, then the exit
+    /// lane's line (sampled: the arc at 1/128 of its quarter).
+    fn distance(&self, (x, y): (f64, f64)) -> f64 {
+        let (cx, cy) = (self.start, self.y - self.radius);
+        let arc = (0..=128)
+            .map(|k| {
+                let phi = PI / 2.0 * f64::from(k) / 128.0;
+                (x - cx - self.radius * phi.sin()).hypot(y - cy - self.radius * phi.cos())
+            })
+            .fold(f64::INFINITY, f64::min);
+        let exit = if y <= cy { (x - self.exit_x).abs() } else { f64::INFINITY };
+        arc.min(exit)
     }
 }
 
@@ -342,6 +471,16 @@ pub(super) fn scene(g: &Generate, seed: u64, episode: u64) -> String {
     let red = layout.junction.is_some() && d.chance(g.red);
     let wait = d.range(g.wait);
     let ego_lane = (d.unit() * n as f64) as usize % n;
+    // At a green junction the ego may turn right, from the outermost lane.
+    let turn = match layout.junction {
+        Some(xj) if !red && d.chance(g.right_turn) => {
+            let radius = d.range(g.turn_radius);
+            let (start, exit_x, y) = (xj - w / 2.0 - radius, xj - w / 2.0, -(n as f64 - 0.5) * w);
+            Some(Turn { radius, start, exit_x, y })
+        }
+        _ => None,
+    };
+    let ego_lane = if turn.is_some() { 0 } else { ego_lane };
     let mut out = String::new();
     let mut objects = String::new();
     let id = |name: String| format!("e{episode}-{name}");
@@ -363,7 +502,10 @@ pub(super) fn scene(g: &Generate, seed: u64, episode: u64) -> String {
     let outer_r = -walk_r + SIDEWALK_WIDTH_M / 2.0;
     let outer_l = walk_l + SIDEWALK_WIDTH_M / 2.0;
     for i in 0..n {
-        out.push_str(&layout.lane(&format!("f{i}"), w, fwd_offset(i), true));
+        match &turn {
+            Some(turn) if i == 0 => out.push_str(&turn.lanes(w)),
+            _ => out.push_str(&layout.lane(&format!("f{i}"), w, fwd_offset(i), true)),
+        }
     }
     for j in 0..m {
         out.push_str(&layout.lane(&format!("o{j}"), w, back_offset(j), false));
@@ -393,24 +535,11 @@ pub(super) fn scene(g: &Generate, seed: u64, episode: u64) -> String {
     // on which pedestrians walk, widened by a pedestrian's half.
     let clear_of_crosswalk = crosswalk + CROSSWALK_HALF_M + PEDESTRIAN_HALF_M;
     if let Some(xj) = layout.junction {
-        for (lane, x, from, heading) in [
-            ("x-n", xj + w / 2.0, -CROSS_REACH_M, PI / 2.0),
-            ("x-s", xj - w / 2.0, CROSS_REACH_M, -PI / 2.0),
-        ] {
-            let _ = write!(
-                out,
-                "[[road.lanes]]\nid = \"{lane}\"\nstart = {{ x = {x:?}, y = {from:?}, heading = {heading:?} }}\nwidth = {w:?}\nsegments = [{{ line = {:?} }}]\n\n",
-                2.0 * CROSS_REACH_M
-            );
-        }
-        let _ = write!(
-            out,
-            "[[road.lanes]]\nid = \"crosswalk\"\nstart = {{ x = {:?}, y = {:?}, heading = {:?} }}\nwidth = 2.5\nsegments = [{{ line = {:?} }}]\n\n",
-            crosswalk,
-            -outer_r,
-            PI / 2.0,
-            outer_r + outer_l
-        );
+        let reach = format!("{{ line = {:?} }}", 2.0 * CROSS_REACH_M);
+        out.push_str(&lane_text("x-n", (xj + w / 2.0, -CROSS_REACH_M, PI / 2.0), w, &reach, &[]));
+        out.push_str(&lane_text("x-s", (xj - w / 2.0, CROSS_REACH_M, -PI / 2.0), w, &reach, &[]));
+        let across = format!("{{ line = {:?} }}", outer_r + outer_l);
+        out.push_str(&lane_text("crosswalk", (crosswalk, -outer_r, PI / 2.0), 2.5, &across, &[]));
     }
 
     // The ego, and its lane: leads ahead and followers behind, at the ego's speed plan.
@@ -504,33 +633,22 @@ pub(super) fn scene(g: &Generate, seed: u64, episode: u64) -> String {
         let slow = v_ego * d.range(g.slowdown_to);
         let (start, hold, delay) =
             (1.0 + d.unit() * 7.0, 1.0 + d.unit() * 3.0, d.range(g.reaction));
-        let mut order: Vec<Option<usize>> = (0..lanes[ego_lane].len()).map(Some).collect();
-        order.push(None);
-        let at = |who: &Option<usize>| who.map_or(EGO_S, |k| lanes[ego_lane][k].s);
-        order.sort_by(|a, b| at(b).total_cmp(&at(a)));
-        let least_gap = order
-            .windows(2)
-            .map(|w| at(&w[0]) - at(&w[1]) - LIGHT_MAX_M)
-            .fold(f64::INFINITY, f64::min);
-        let delay = delay.min((least_gap - 1.0) / (v_ego - slow).max(1e-9));
-        if delay > 0.0 {
-            let changes: Vec<String> = (0..order.len())
-                .map(|rank| {
-                    let t = start + delay * rank as f64;
-                    format!(
-                        ", speed_changes = [{{ at = {t:?}, speed = {slow:?} }}, {{ at = {:?}, speed = {v_ego:?} }}]",
-                        t + hold
-                    )
-                })
-                .collect();
-            for (who, more) in order.into_iter().zip(changes) {
-                match who {
-                    Some(k) => lanes[ego_lane][k].more = more,
-                    None => ego_more = more,
-                }
-            }
-        }
+        ego_more =
+            pass_down(&mut lanes[ego_lane], f64::INFINITY, (v_ego, slow), (start, hold, delay));
     }
+    // A right turn: the ego slows to the turn's speed to be at it 6 m before the arc, holds it
+    // until its longest body is past the arc's end, and its followers slow behind it a
+    // reaction time apart (as down a slowdown).
+    let turn_window = turn.as_ref().map(|turn| {
+        let plan = turn.plan(v_ego);
+        ego_more = pass_down(
+            &mut lanes[0],
+            EGO_S,
+            (v_ego, plan.speed),
+            (plan.brake, plan.out - plan.brake, d.range(g.reaction)),
+        );
+        (plan.at, plan.out)
+    });
 
     // The ego's own lane change (no junction, cut-in or slowdown; not into a lane with a
     // double-parked van): into the lane beside, at 1 to 7 s. The new lane's vehicles that
@@ -582,10 +700,14 @@ pub(super) fn scene(g: &Generate, seed: u64, episode: u64) -> String {
     let mut ego_stop = None;
     for (i, movers) in lanes.iter().enumerate() {
         let ego = (i == ego_lane).then_some(EGO_S);
+        let route = match turn {
+            Some(_) if i == 0 => "[\"f0\", \"f0-on\"]".to_owned(),
+            _ => format!("[\"f{i}\"]"),
+        };
         let stop = write_lane(
             &mut objects,
             &id,
-            (&format!("f{i}"), "follow"),
+            (&format!("f{i}"), &route, "follow"),
             movers,
             speeds[i],
             (line, wait),
@@ -594,9 +716,14 @@ pub(super) fn scene(g: &Generate, seed: u64, episode: u64) -> String {
         ego_stop = ego_stop.or(stop);
     }
     let ego_stops = ego_stop.map_or(String::new(), stop_text);
+    let ego_route = if turn.is_some() {
+        "[\"f0\", \"turn-r\", \"exit-r\"]".to_owned()
+    } else {
+        format!("[\"f{ego_lane}\"]")
+    };
     let _ = write!(
         out,
-        "[ego]\nvehicle = {{ type = \"sedan\" }}\ndrive = {{ route = [\"f{ego_lane}\"], s = {EGO_S:?}, speed = {v_ego:?}{ego_stops}{ego_more}{ego_change} }}\n\n"
+        "[ego]\nvehicle = {{ type = \"sedan\" }}\ndrive = {{ route = {ego_route}, s = {EGO_S:?}, speed = {v_ego:?}{ego_stops}{ego_more}{ego_change} }}\n\n"
     );
     if let Some((from, s_c, v_c, t_c, duration)) = cut {
         let (body, _) = d.body(false);
@@ -643,7 +770,7 @@ pub(super) fn scene(g: &Generate, seed: u64, episode: u64) -> String {
         write_lane(
             &mut objects,
             &id,
-            (&format!("o{j}"), "oncoming"),
+            (&format!("o{j}"), &format!("[\"o{j}\"]"), "oncoming"),
             &movers,
             v,
             (line, wait),
@@ -706,7 +833,17 @@ pub(super) fn scene(g: &Generate, seed: u64, episode: u64) -> String {
     // The waiting are the first cyclists (they start 25 m apart, in order), so a cyclist's
     // index is its place among them.
     let bike_stops = if red { queue(&waiting, line_f, v_bike, wait) } else { Vec::new() };
+    // Where an ego turning right crosses the bike lane, along it: none is there from 2 s
+    // before the ego reaches the arc until 2 s after it is through (riding on at its speed,
+    // the light being green).
+    let hook = turn.as_ref().map(|t| (t.start - CYCLIST_MAX_M - 3.0, t.exit_x + w / 2.0 + 3.0));
     for (k, &s) in bikes.iter().enumerate() {
+        if let (Some((lo, hi)), Some((at, out))) = (hook, turn_window)
+            && s + v_bike * (out + 2.0) >= lo
+            && s + v_bike * (at - 2.0).max(0.0) <= hi
+        {
+            continue;
+        }
         let stop = match (red, bike_stops.get(k)) {
             (false, _) => None,
             (true, Some(None)) => continue,
@@ -744,6 +881,11 @@ pub(super) fn scene(g: &Generate, seed: u64, episode: u64) -> String {
                 Some((lo, hi)) if (forward && at < lo) || (!forward && at > hi) => continue,
                 _ => None,
             };
+            // Where it waits, off an ego's path through a right turn.
+            let waits_at = stop.map_or(at, |s| if forward { s } else { length - s });
+            if turn.as_ref().is_some_and(|t| t.distance((waits_at, offset)) < TURN_CLEAR_M) {
+                continue;
+            }
             let stops = stop.map_or(String::new(), |s| format!(", stops = [{{ s = {s:?} }}]"));
             let _ = write!(
                 objects,

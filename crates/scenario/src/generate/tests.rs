@@ -26,7 +26,8 @@ fn a_thousand_scenes_read_and_check() {
         ids.dedup();
         assert_eq!(ids.len(), len, "episode {e}: duplicate ids");
         let route = &s.ego.drive().unwrap().route;
-        assert!(route.len() == 1 && route[0].starts_with('f'), "episode {e}: {route:?}");
+        let turns = route == &["f0", "turn-r", "exit-r"];
+        assert!(turns || (route.len() == 1 && route[0].starts_with('f')), "episode {e}: {route:?}");
     }
 }
 
@@ -145,8 +146,50 @@ fn the_ego_changes_lanes_at_the_rate_asked_for() {
 }
 
 #[test]
+fn the_ego_turns_right_at_the_rate_asked_for_at_the_speed_its_limit_allows() {
+    // Junctions only, always green, a right turn asked for half the time: 400 scenes, within
+    // 4 standard errors (0.1) of half of them turning, each from the outermost lane f0 onto
+    // the arc turn-r (a quarter turn right, radius in the default [8, 12] m) and on south.
+    // The turn's speed is sqrt(3 m/s^2 x radius), 4.9 to 6 m/s; the ego is down to it before
+    // the arc and holds it until past it: braking from 14 m/s to 4.9 m/s takes 9.1 / 3.5 +
+    // 3.5 / 2.5 = 4.0 s, so it brakes at least 4 s before it speeds up again.
+    let f = file(
+        "layouts = { straight = 0, curve = 0, junction = 1 }\nred = 0.0\nright_turn = 0.5",
+        400,
+    );
+    let all = scenes(&f, 400);
+    let mut turns = 0;
+    for (e, s) in all.iter().enumerate() {
+        let drive = s.ego.drive().unwrap();
+        if drive.route.len() == 1 {
+            continue;
+        }
+        turns += 1;
+        assert_eq!(drive.route, ["f0", "turn-r", "exit-r"], "episode {e}");
+        let arc = s.road.lanes.iter().find(|l| l.id == "turn-r").unwrap();
+        let crate::Segment::Arc(arc) = arc.segments[0] else { panic!("episode {e}: no arc") };
+        assert!((8.0..=12.0).contains(&arc.radius), "episode {e}: {}", arc.radius);
+        assert!((arc.angle + std::f64::consts::FRAC_PI_2).abs() < 1e-12, "episode {e}");
+        let [slow, on] = &drive.speed_changes[..] else { panic!("episode {e}: {drive:?}") };
+        assert!((slow.speed - (3.0 * arc.radius).sqrt().min(drive.speed)).abs() < 1e-9);
+        assert!(on.speed == drive.speed && on.at - slow.at >= 4.0, "episode {e}");
+        // Its vehicles behind in f0 go straight on, slowing after it.
+        for o in &s.objects {
+            if let Some(d) = o.behaviour.drive().filter(|d| d.route[0] == "f0") {
+                assert_eq!(d.route, ["f0", "f0-on"], "episode {e}");
+                if d.s < drive.s {
+                    assert!(d.speed_changes[0].at > slow.at, "episode {e}: {}", o.id);
+                }
+            }
+        }
+    }
+    assert!(near_share(turns, all.len(), 0.5), "{turns} of {}", all.len());
+}
+
+#[test]
 fn the_egos_nearest_follower_follows_it_in_closed_loop() {
-    // In every scene with a vehicle behind the ego in its lane, that nearest one, and no
+    // In every scene with a vehicle behind the ego in its lane (its route's first lane: an
+    // ego turning right leaves it, and its followers drive on), that nearest one, and no
     // other road user, carries `follows_ego`, a driver's reaction time (the `reaction` range,
     // [0.8, 1.6] s) late.
     let f = file("", 200);
@@ -156,7 +199,9 @@ fn the_egos_nearest_follower_follows_it_in_closed_loop() {
         let behind = s
             .objects
             .iter()
-            .filter(|o| o.behaviour.drive().is_some_and(|d| d.route == ego.route && d.s < ego.s))
+            .filter(|o| {
+                o.behaviour.drive().is_some_and(|d| d.route[0] == ego.route[0] && d.s < ego.s)
+            })
             .max_by(|a, b| {
                 a.behaviour.drive().unwrap().s.total_cmp(&b.behaviour.drive().unwrap().s)
             });

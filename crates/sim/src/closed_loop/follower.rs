@@ -32,12 +32,15 @@ pub struct EgoSeen {
 }
 
 impl Follower {
-    /// Replan `motion` (this follower's) at `t` on the ego as it was seen.
-    pub fn replan(&self, motion: &mut Follow, t: f64, ego: EgoSeen) {
+    /// Replan `motion` (this follower's) at `t` on the ego as it was seen (`None`: the ego
+    /// was off this follower's route, turned off it, so the road ahead is free).
+    pub fn replan(&self, motion: &mut Follow, t: f64, ego: Option<EgoSeen>) {
         let state = motion.state(t);
         let front_s = state.s + motion.axle_to_centre() + self.front;
-        let gap = ego.centre_s - ego.rear - front_s;
-        let leader = (gap > -5.0).then_some((gap, ego.v));
+        let leader = ego.and_then(|ego| {
+            let gap = ego.centre_s - ego.rear - front_s;
+            (gap > -5.0).then_some((gap, ego.v))
+        });
         let a = idm_accel(&self.follows.idm, state.v, self.top, leader);
         let mut limits = self.limits;
         limits.deceleration = self.follows.max_decel.min(limits.deceleration.max(-a));

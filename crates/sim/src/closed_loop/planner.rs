@@ -116,7 +116,14 @@ impl<'a> EgoPlanner<'a> {
             let mut limits = self.limits;
             // IDM may ask for more than comfortable braking; up to the emergency's.
             limits.deceleration = limits.deceleration.max((-a).min(self.planner.emergency_decel));
-            (state.v + a * self.period, limits)
+            let curve = curve_speed(
+                path,
+                state.s,
+                state.v,
+                (self.limits.lateral_acceleration, self.planner.idm.comfort_decel),
+                self.planner.latency + self.period,
+            );
+            ((state.v + a * self.period).min(curve), limits)
         };
         let at = t + self.planner.latency;
         ego.command(at, target, self.top, &limits).expect("velocity control always has a solution");
@@ -127,6 +134,34 @@ impl<'a> EgoPlanner<'a> {
             emergency,
         }
     }
+}
+
+/// The fastest the ego at `s` (its rear axle's, along `path`) driving `v` may go now so that,
+/// braking at `decel` after `lag` seconds, it takes every curve ahead within reach at no more
+/// lateral acceleration than `lateral`: `sqrt(lateral / |k| + 2 decel d)` at the least, over
+/// the path's points a metre apart, `d` the distance to each after the lag. The route
+/// cannot be left in closed loop, so its turns are the ego's, and the IDM alone would drive
+/// them at the top speed.
+fn curve_speed(
+    path: &crate::road::Path,
+    s: f64,
+    v: f64,
+    (lateral, decel): (f64, f64),
+    lag: f64,
+) -> f64 {
+    let reach = v * v / (2.0 * decel) + v * lag + 5.0;
+    (0..=reach.ceil() as usize)
+        .map(|k| {
+            let ahead = k as f64;
+            let curvature = path.at((s + ahead).min(path.length())).curvature.abs();
+            let d = (ahead - v * lag).max(0.0);
+            if curvature > 0.0 {
+                (lateral / curvature + 2.0 * decel * d).sqrt()
+            } else {
+                f64::INFINITY
+            }
+        })
+        .fold(f64::INFINITY, f64::min)
 }
 
 fn centroid(shape: &[Vec2]) -> Vec2 {
