@@ -43,6 +43,29 @@ fn a_thousand_generated_scenes_plan_and_run_without_an_initial_overlap() {
     assert!(bodies > 20_000, "the scenes are full: {bodies} bodies");
 }
 
+/// Runs `episodes` whole episodes of `text` (a scenario file) at `seed` in open loop on the
+/// machine's threads, and asserts that no body touches another in any of them.
+fn no_contact_in_whole_episodes(text: &str, seed: u64, episodes: u64) {
+    let file = ScenarioFile::from_source(Source::new("gen.toml", text)).unwrap();
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()) as u64;
+    std::thread::scope(|scope| {
+        for first in 0..threads {
+            let file = &file;
+            scope.spawn(move || {
+                for episode in (first..episodes).step_by(threads as usize) {
+                    let scenario = file.resolve(Draw::Episode { seed, episode }).unwrap();
+                    let record = Episode::new(&scenario, seed, episode).unwrap().run();
+                    assert!(
+                        record.contacts.is_empty(),
+                        "episode {episode}: bodies touch: {:?}",
+                        record.contacts
+                    );
+                }
+            });
+        }
+    });
+}
+
 #[test]
 fn no_two_bodies_of_a_generated_scene_touch_in_a_whole_episode() {
     // 60 scenes over a whole episode (10 s of frames and 10 s ahead), in open loop: the
@@ -53,26 +76,25 @@ fn no_two_bodies_of_a_generated_scene_touch_in_a_whole_episode() {
     // anyone's. (Before the crosswalk and corner rules, 300 episodes of the default study had
     // 36 contacts between road users: vehicles and crosswalk pedestrians, sidewalk
     // pedestrians and crossing traffic, a cut-in and a double-parked van.) The ego changes
-    // lanes wherever it may (at the default rate it would in under 1% of the scenes), and
-    // turns right at every green junction.
-    let text =
-        "seed = 5\nepisodes = 60\n[generate]\nego_lane_changes_per_km = 10.0\nright_turn = 1.0\n";
-    let file = ScenarioFile::from_source(Source::new("gen.toml", text)).unwrap();
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()) as u64;
-    std::thread::scope(|scope| {
-        for first in 0..threads {
-            let file = &file;
-            scope.spawn(move || {
-                for episode in (first..60).step_by(threads as usize) {
-                    let scenario = file.resolve(Draw::Episode { seed: 5, episode }).unwrap();
-                    let record = Episode::new(&scenario, 5, episode).unwrap().run();
-                    assert!(
-                        record.contacts.is_empty(),
-                        "episode {episode}: bodies touch: {:?}",
-                        record.contacts
-                    );
-                }
-            });
-        }
-    });
+    // lanes wherever it may (at the default rate it would in under 1% of the scenes).
+    no_contact_in_whole_episodes(
+        "seed = 5\nepisodes = 60\n[generate]\nego_lane_changes_per_km = 10.0\n",
+        5,
+        60,
+    );
+}
+
+#[test]
+fn an_ego_turning_at_a_junction_touches_nothing() {
+    // 80 junctions at the green light, the ego turning right in half of them and left in the
+    // other half: its followers slow behind it, no cyclist is in the stretch of bike lane a
+    // right turn crosses while it does, the oncoming traffic has a gap where a left turn
+    // crosses it, no pedestrian waits within 3 m of its path and no car stands at the
+    // crossing road's line where a left turn's arc swings over, so nothing touches. (Before
+    // that last rule, one of these 80 had a left-turning ego touch a car standing there.)
+    no_contact_in_whole_episodes(
+        "seed = 8\nepisodes = 80\n[generate]\nlayouts = { straight = 0, curve = 0, junction = 1 }\nred = 0.0\nright_turn = 0.5\nleft_turn = 0.5\n",
+        8,
+        80,
+    );
 }

@@ -107,8 +107,13 @@ pub struct Generate {
     /// four-way junction is a right turn. Its followers slow behind it as behind any turning
     /// car, and no cyclist is where it crosses the bike lane when it does (open loop cannot
     /// yield: a right hook would be the script's, not the detector's).
-    #[serde(default = "default_right_turn")]
+    #[serde(default = "default_turn")]
     pub right_turn: f64,
+    /// Likewise, probability that it turns left, from the innermost lane over the oncoming
+    /// lanes (default 0.3, the same assumption); the oncoming traffic has a gap where it
+    /// crosses. `right_turn` and `left_turn` together are at most 1.
+    #[serde(default = "default_turn")]
+    pub left_turn: f64,
     /// The radius of the ego's path through a right turn, metres (default [8, 12]: a kerb
     /// radius of 3 to 9 m, 10 to 15 ft being NACTO's Urban Street Design Guide's advice and
     /// older corners larger, plus the lane's centre's distance from the kerb). It drives the
@@ -116,6 +121,11 @@ pub struct Generate {
     /// 3 m/s^2 by default) allows there: 4.9 to 6 m/s, about 20 km/h.
     #[serde(default = "default_turn_radius")]
     pub turn_radius: [f64; 2],
+    /// The radius of its path through a left turn, metres (default [12, 18]: the arc from the
+    /// innermost lane to the crossing road's far lane crosses the junction's middle; a
+    /// choice, at 3 m/s^2 6 to 7.3 m/s).
+    #[serde(default = "default_left_turn_radius")]
+    pub left_turn_radius: [f64; 2],
     /// How long the first vehicle of a queue stands, seconds (default [3, 8]).
     #[serde(default = "default_wait")]
     pub wait: [f64; 2],
@@ -212,11 +222,14 @@ fn default_ego_lane_change_duration() -> [f64; 2] {
 fn default_red() -> f64 {
     0.6
 }
-fn default_right_turn() -> f64 {
+fn default_turn() -> f64 {
     0.3
 }
 fn default_turn_radius() -> [f64; 2] {
     [8.0, 12.0]
+}
+fn default_left_turn_radius() -> [f64; 2] {
+    [12.0, 18.0]
 }
 fn default_wait() -> [f64; 2] {
     [3.0, 8.0]
@@ -277,6 +290,7 @@ impl Generate {
             ("occupancy", self.occupancy, 0.0, 1.0),
             ("wait", self.wait, 0.0, 30.0),
             ("turn_radius", self.turn_radius, 6.0, 30.0),
+            ("left_turn_radius", self.left_turn_radius, 6.0, 40.0),
             ("slowdown_to", self.slowdown_to, 0.0, 1.0),
             ("reaction", self.reaction, 0.0, 5.0),
             ("ego_lane_change_duration", self.ego_lane_change_duration, 3.0, 15.0),
@@ -306,11 +320,21 @@ impl Generate {
             ("slowdown", self.slowdown),
             ("red", self.red),
             ("right_turn", self.right_turn),
+            ("left_turn", self.left_turn),
         ];
         for (name, p) in chances {
             if !(0.0..=1.0).contains(&p) {
                 fail(name, format!("must be a probability in [0, 1], not {p}"));
             }
+        }
+        if self.right_turn + self.left_turn > 1.0 {
+            fail(
+                "left_turn",
+                format!(
+                    "right_turn + left_turn is a probability, at most 1, not {} + {}",
+                    self.right_turn, self.left_turn
+                ),
+            );
         }
         out
     }

@@ -362,10 +362,12 @@ const EXIT_M: f64 = 400.0;
 /// inside it on an 8 m radius (0.8 m), half a pedestrian (0.6 m) and 0.5 m.
 const TURN_CLEAR_M: f64 = 3.0;
 
-/// The ego's right turn at the junction: off lane f0 (at lateral offset `y`) at `start` along
-/// it, a quarter turn of `radius` to the right, onto the crossing road's southbound lane at
-/// `exit_x`.
+/// The ego's turn at the junction: off its lane `lane` (at lateral offset `y`) at `start`
+/// along it, a quarter turn of `radius` to the right (onto the crossing road's southbound
+/// lane) or the left (over the oncoming lanes onto its northbound one), that lane at `exit_x`.
 struct Turn {
+    lane: usize,
+    left: bool,
     radius: f64,
     start: f64,
     exit_x: f64,
@@ -385,17 +387,38 @@ struct TurnPlan {
 }
 
 impl Turn {
-    /// The lanes of the turn, in place of lane f0: f0 up to the arc, f0-on straight on from
-    /// there, turn-r (the arc) and exit-r south from its end.
+    /// +1 turning left, -1 right.
+    fn sign(&self) -> f64 {
+        if self.left { 1.0 } else { -1.0 }
+    }
+
+    /// `turn-l` or `turn-r`, and `exit-l` or `exit-r`.
+    fn names(&self) -> (&'static str, &'static str) {
+        if self.left { ("turn-l", "exit-l") } else { ("turn-r", "exit-r") }
+    }
+
+    /// The ego's route: its lane, the arc, the exit.
+    fn route(&self) -> String {
+        let (arc, exit) = self.names();
+        format!("[\"f{}\", \"{arc}\", \"{exit}\"]", self.lane)
+    }
+
+    /// The lanes of the turn, in place of the ego's lane `fK`: `fK` up to the arc, `fK-on`
+    /// straight on from there, the arc and the exit north or south from its end.
     fn lanes(&self, w: f64) -> String {
+        let (arc_id, exit_id) = self.names();
+        let (lane, on) = (format!("f{}", self.lane), format!("f{}-on", self.lane));
         let line = |l: f64| format!("{{ line = {l:?} }}");
-        let arc = format!("{{ arc = {{ radius = {:?}, angle = {:?} }} }}", self.radius, -PI / 2.0);
-        let mut out =
-            lane_text("f0", (0.0, self.y, 0.0), w, &line(self.start), &["f0-on", "turn-r"]);
-        out += &lane_text("f0-on", (self.start, self.y, 0.0), w, &line(ROAD_M - self.start), &[]);
-        out += &lane_text("turn-r", (self.start, self.y, 0.0), w, &arc, &["exit-r"]);
-        let exit = (self.exit_x, self.y - self.radius, -PI / 2.0);
-        out += &lane_text("exit-r", exit, w, &line(EXIT_M), &[]);
+        let arc = format!(
+            "{{ arc = {{ radius = {:?}, angle = {:?} }} }}",
+            self.radius,
+            self.sign() * PI / 2.0
+        );
+        let mut out = lane_text(&lane, (0.0, self.y, 0.0), w, &line(self.start), &[&on, arc_id]);
+        out += &lane_text(&on, (self.start, self.y, 0.0), w, &line(ROAD_M - self.start), &[]);
+        out += &lane_text(arc_id, (self.start, self.y, 0.0), w, &arc, &[exit_id]);
+        let exit = (self.exit_x, self.y + self.sign() * self.radius, self.sign() * PI / 2.0);
+        out += &lane_text(exit_id, exit, w, &line(EXIT_M), &[]);
         out
     }
 
@@ -417,17 +440,24 @@ impl Turn {
     }
 
     /// The least distance from `(x, y)` to the path through the turn: the arc, then the exit
-    /// lane's line (sampled: the arc at 1/128 of its quarter).
+    /// lane's line.
     fn distance(&self, (x, y): (f64, f64)) -> f64 {
-        let (cx, cy) = (self.start, self.y - self.radius);
-        let arc = (0..=128)
+        let beyond = self.sign() * (y - (self.y + self.sign() * self.radius)) >= 0.0;
+        let exit = if beyond { (x - self.exit_x).abs() } else { f64::INFINITY };
+        self.arc_distance((x, y)).min(exit)
+    }
+
+    /// The least distance from `(x, y)` to the arc (sampled at 1/128 of its quarter).
+    fn arc_distance(&self, (x, y): (f64, f64)) -> f64 {
+        let sign = self.sign();
+        let (cx, cy) = (self.start, self.y + sign * self.radius);
+        (0..=128)
             .map(|k| {
                 let phi = PI / 2.0 * f64::from(k) / 128.0;
-                (x - cx - self.radius * phi.sin()).hypot(y - cy - self.radius * phi.cos())
+                let (px, py) = (cx + self.radius * phi.sin(), cy - sign * self.radius * phi.cos());
+                (x - px).hypot(y - py)
             })
-            .fold(f64::INFINITY, f64::min);
-        let exit = if y <= cy { (x - self.exit_x).abs() } else { f64::INFINITY };
-        arc.min(exit)
+            .fold(f64::INFINITY, f64::min)
     }
 }
 
@@ -471,16 +501,28 @@ pub(super) fn scene(g: &Generate, seed: u64, episode: u64) -> String {
     let red = layout.junction.is_some() && d.chance(g.red);
     let wait = d.range(g.wait);
     let ego_lane = (d.unit() * n as f64) as usize % n;
-    // At a green junction the ego may turn right, from the outermost lane.
+    // At a green junction the ego may turn right, from the outermost lane onto the crossing
+    // road's southbound lane (west of its centre), or left, from the innermost lane onto the
+    // northbound one (east of it).
     let turn = match layout.junction {
-        Some(xj) if !red && d.chance(g.right_turn) => {
-            let radius = d.range(g.turn_radius);
-            let (start, exit_x, y) = (xj - w / 2.0 - radius, xj - w / 2.0, -(n as f64 - 0.5) * w);
-            Some(Turn { radius, start, exit_x, y })
+        Some(xj) if !red => {
+            let u = d.unit();
+            let left = u >= g.right_turn;
+            let radius = d.range(if left { g.left_turn_radius } else { g.turn_radius });
+            let (lane, exit_x) = if left { (n - 1, xj + w / 2.0) } else { (0, xj - w / 2.0) };
+            let y = -((n - lane) as f64 - 0.5) * w;
+            (u < g.right_turn + g.left_turn).then_some(Turn {
+                lane,
+                left,
+                radius,
+                start: exit_x - radius,
+                exit_x,
+                y,
+            })
         }
         _ => None,
     };
-    let ego_lane = if turn.is_some() { 0 } else { ego_lane };
+    let ego_lane = turn.as_ref().map_or(ego_lane, |t| t.lane);
     let mut out = String::new();
     let mut objects = String::new();
     let id = |name: String| format!("e{episode}-{name}");
@@ -503,7 +545,7 @@ pub(super) fn scene(g: &Generate, seed: u64, episode: u64) -> String {
     let outer_l = walk_l + SIDEWALK_WIDTH_M / 2.0;
     for i in 0..n {
         match &turn {
-            Some(turn) if i == 0 => out.push_str(&turn.lanes(w)),
+            Some(turn) if i == turn.lane => out.push_str(&turn.lanes(w)),
             _ => out.push_str(&layout.lane(&format!("f{i}"), w, fwd_offset(i), true)),
         }
     }
@@ -642,7 +684,7 @@ pub(super) fn scene(g: &Generate, seed: u64, episode: u64) -> String {
     let turn_window = turn.as_ref().map(|turn| {
         let plan = turn.plan(v_ego);
         ego_more = pass_down(
-            &mut lanes[0],
+            &mut lanes[turn.lane],
             EGO_S,
             (v_ego, plan.speed),
             (plan.brake, plan.out - plan.brake, d.range(g.reaction)),
@@ -700,8 +742,8 @@ pub(super) fn scene(g: &Generate, seed: u64, episode: u64) -> String {
     let mut ego_stop = None;
     for (i, movers) in lanes.iter().enumerate() {
         let ego = (i == ego_lane).then_some(EGO_S);
-        let route = match turn {
-            Some(_) if i == 0 => "[\"f0\", \"f0-on\"]".to_owned(),
+        let route = match &turn {
+            Some(turn) if i == turn.lane => format!("[\"f{i}\", \"f{i}-on\"]"),
             _ => format!("[\"f{i}\"]"),
         };
         let stop = write_lane(
@@ -716,11 +758,7 @@ pub(super) fn scene(g: &Generate, seed: u64, episode: u64) -> String {
         ego_stop = ego_stop.or(stop);
     }
     let ego_stops = ego_stop.map_or(String::new(), stop_text);
-    let ego_route = if turn.is_some() {
-        "[\"f0\", \"turn-r\", \"exit-r\"]".to_owned()
-    } else {
-        format!("[\"f{ego_lane}\"]")
-    };
+    let ego_route = turn.as_ref().map_or(format!("[\"f{ego_lane}\"]"), Turn::route);
     let _ = write!(
         out,
         "[ego]\nvehicle = {{ type = \"sedan\" }}\ndrive = {{ route = {ego_route}, s = {EGO_S:?}, speed = {v_ego:?}{ego_stops}{ego_more}{ego_change} }}\n\n"
@@ -757,6 +795,17 @@ pub(super) fn scene(g: &Generate, seed: u64, episode: u64) -> String {
             let (body, is_heavy) = d.body(heavy);
             movers.push(Mover { s, body, heavy: is_heavy, more: String::new(), follows: None });
             s += spacing(&mut d, longest(is_heavy));
+        }
+        // An ego turning left crosses this lane: none is in the turn's stretch of it from 2 s
+        // before the ego reaches the arc until 2 s after it is through (driving on at its
+        // speed: the gap the ego turns through).
+        if let (Some(t), Some((at, out))) = (turn.as_ref().filter(|t| t.left), turn_window) {
+            let (lo, hi) = (t.start - 5.0, t.exit_x + 5.0);
+            movers.retain(|mv| {
+                let (near, far) =
+                    (length - mv.s - v * (out + 2.0), length - mv.s - v * (at - 2.0).max(0.0));
+                far + mv.half() < lo || near - mv.half() > hi
+            });
         }
         let line = red.then_some(line_b);
         if red {
@@ -836,7 +885,10 @@ pub(super) fn scene(g: &Generate, seed: u64, episode: u64) -> String {
     // Where an ego turning right crosses the bike lane, along it: none is there from 2 s
     // before the ego reaches the arc until 2 s after it is through (riding on at its speed,
     // the light being green).
-    let hook = turn.as_ref().map(|t| (t.start - CYCLIST_MAX_M - 3.0, t.exit_x + w / 2.0 + 3.0));
+    let hook = turn
+        .as_ref()
+        .filter(|t| !t.left)
+        .map(|t| (t.start - CYCLIST_MAX_M - 3.0, t.exit_x + w / 2.0 + 3.0));
     for (k, &s) in bikes.iter().enumerate() {
         if let (Some((lo, hi)), Some((at, out))) = (hook, turn_window)
             && s + v_bike * (out + 2.0) >= lo
@@ -898,7 +950,7 @@ pub(super) fn scene(g: &Generate, seed: u64, episode: u64) -> String {
     // The crossing road: at a red light for the ego's road its traffic drives through (and
     // pedestrians cross the ego's road on the crosswalk); at a green light it stands at its
     // lines.
-    if layout.junction.is_some() {
+    if let Some(xj) = layout.junction {
         let crossing = d.count(g.crossing);
         let v = 8.0 + d.unit() * 4.0;
         // Its lanes' s at the ego's road's outer edge on the side they come from.
@@ -928,6 +980,23 @@ pub(super) fn scene(g: &Generate, seed: u64, episode: u64) -> String {
                 );
             } else {
                 let s = edge_s - 3.0 - LIGHT_MAX_M / 2.0 - nth * (LIGHT_MAX_M + QUEUE_GAP_M);
+                // Off the arc of an ego turning left, which swings over the southbound lane
+                // before it straightens north beside it: its centre line, front to rear, at
+                // least half a car, half the ego and what the ego's front sweeps outside its
+                // path (1.1 + 1.1 + 0.8 m) and 0.5 m from the arc.
+                let (x, y) = if side == 0 {
+                    (xj + w / 2.0, -CROSS_REACH_M + s)
+                } else {
+                    (xj - w / 2.0, CROSS_REACH_M - s)
+                };
+                let near_arc = turn.as_ref().is_some_and(|t| {
+                    [-1.0, 0.0, 1.0]
+                        .iter()
+                        .any(|k| t.arc_distance((x, y + k * LIGHT_MAX_M / 2.0)) < 3.5)
+                });
+                if near_arc {
+                    continue;
+                }
                 let _ = write!(
                     objects,
                     "[[objects]]\nid = \"{}\"\nvehicle = {{ type = \"{body}\" }}\nbehaviour.parked = {{ lane = \"{lane}\", s = {:?} }}\n\n",

@@ -26,7 +26,7 @@ fn a_thousand_scenes_read_and_check() {
         ids.dedup();
         assert_eq!(ids.len(), len, "episode {e}: duplicate ids");
         let route = &s.ego.drive().unwrap().route;
-        let turns = route == &["f0", "turn-r", "exit-r"];
+        let turns = route.len() == 3 && (route[1] == "turn-r" || route[1] == "turn-l");
         assert!(turns || (route.len() == 1 && route[0].starts_with('f')), "episode {e}: {route:?}");
     }
 }
@@ -70,6 +70,185 @@ fn the_documented_distributions_come_out() {
     let kerbs =
         all.iter().map(|s| usize::from(has(s, "park-r")) + usize::from(has(s, "park-l"))).sum();
     assert!(near_share(kerbs, 2 * n, 0.7), "{kerbs} of {}", 2 * n);
+}
+
+/// Whether the mean of `xs` is within 4 standard errors of `mean`, for draws of standard
+/// deviation `sd`.
+fn near_mean(xs: &[f64], mean: f64, sd: f64) -> bool {
+    let m = xs.iter().sum::<f64>() / xs.len() as f64;
+    (m - mean).abs() <= 4.0 * sd / (xs.len() as f64).sqrt()
+}
+
+/// Whether `xs` look drawn uniformly from `[lo, hi]`: all inside, the mean near the middle
+/// (standard deviation `(hi - lo) / sqrt(12)`).
+fn uniform(xs: &[f64], [lo, hi]: [f64; 2]) -> bool {
+    xs.iter().all(|x| (lo..=hi).contains(x))
+        && near_mean(xs, (lo + hi) / 2.0, (hi - lo) / 12f64.sqrt())
+}
+
+/// Whether the counts `xs` look drawn uniformly from `lo..=hi` (variance `((hi - lo + 1)^2 -
+/// 1) / 12`), summed over `k` independent draws.
+fn uniform_counts(xs: &[f64], [lo, hi]: [f64; 2], k: f64) -> bool {
+    let var = ((hi - lo + 1.0).powi(2) - 1.0) / 12.0;
+    near_mean(xs, k * (lo + hi) / 2.0, (k * var).sqrt())
+}
+
+#[test]
+fn every_other_documented_distribution_comes_out() {
+    // 900 scenes of the defaults; each share within 4 standard errors of its probability
+    // among the scenes it applies to, each range's draws inside it with their mean within 4
+    // standard errors of its middle.
+    let f = file("", 900);
+    let all = scenes(&f, 900);
+    let lane = |s: &crate::Scenario, id: &str| s.road.lanes.iter().find(|l| l.id == id).cloned();
+    let side = |s: &crate::Scenario| {
+        s.road
+            .lanes
+            .iter()
+            .filter(|l| l.id.starts_with('f') && l.id[1..].parse::<u32>().is_ok())
+            .count()
+    };
+    let ego = |s: &crate::Scenario| s.ego.drive().unwrap().clone();
+    let ego_lane = |s: &crate::Scenario| ego(s).route[0][1..].parse::<usize>().unwrap();
+    let cut_from = |s: &crate::Scenario| {
+        s.objects.iter().find_map(|o| match &o.behaviour {
+            crate::Behaviour::CutIn(d) => Some(d.route[0].clone()),
+            _ => None,
+        })
+    };
+    let junction = |s: &crate::Scenario| lane(s, "x-n").is_some();
+    let red = |s: &crate::Scenario| !ego(s).stops.is_empty();
+    let objects_on = |s: &crate::Scenario, lanes: &[&str]| {
+        s.objects
+            .iter()
+            .filter(|o| match &o.behaviour {
+                crate::Behaviour::Parked(p) => lanes.contains(&p.lane.as_str()),
+                b => b.drive().is_some_and(|d| lanes.contains(&d.route[0].as_str())),
+            })
+            .count() as f64
+    };
+    let share = |of: &[&crate::Scenario], pick: &dyn Fn(&crate::Scenario) -> bool, p: f64| {
+        let k = of.iter().filter(|s| pick(s)).count();
+        assert!(near_share(k, of.len(), p), "{k} of {} against {p}", of.len());
+    };
+    let every: Vec<&crate::Scenario> = all.iter().collect();
+
+    // Lane width [3.2, 3.6] m, ego speed [8, 14] m/s, a bike lane 30%, 1 or 2 oncoming lanes.
+    assert!(uniform(&all.iter().map(|s| s.road.lanes[0].width).collect::<Vec<_>>(), [3.2, 3.6]));
+    assert!(uniform(&all.iter().map(|s| ego(s).speed).collect::<Vec<_>>(), [8.0, 14.0]));
+    share(&every, &|s| lane(s, "bike").is_some(), 0.3);
+    share(&every, &|s| lane(s, "o1").is_some(), 0.5);
+
+    // The curve's centre-line radius [80, 300] m (lane f0's radius plus its offset towards
+    // the turn) and turn [0.3, 0.9] rad.
+    let curves: Vec<(f64, f64)> = all
+        .iter()
+        .filter_map(|s| {
+            let f0 = lane(s, "f0")?;
+            f0.segments.iter().find_map(|seg| match seg {
+                crate::Segment::Arc(a) => {
+                    Some((a.radius + a.angle.signum() * f0.start.y, a.angle.abs()))
+                }
+                _ => None,
+            })
+        })
+        .collect();
+    assert!(uniform(&curves.iter().map(|c| c.0).collect::<Vec<_>>(), [80.0, 300.0]));
+    assert!(uniform(&curves.iter().map(|c| c.1).collect::<Vec<_>>(), [0.3, 0.9]));
+
+    // At a junction the red light 60%; at a green one a right turn 30% and a left one 30%;
+    // at a red one the first of a queue stands `wait`, [3, 8] s (every later one 2 s more).
+    let junctions: Vec<&crate::Scenario> = all.iter().filter(|s| junction(s)).collect();
+    share(&junctions, &|s| red(s), 0.6);
+    let green: Vec<&crate::Scenario> = junctions.iter().copied().filter(|s| !red(s)).collect();
+    share(&green, &|s| ego(s).route.get(1).is_some_and(|l| l == "turn-r"), 0.3);
+    share(&green, &|s| ego(s).route.get(1).is_some_and(|l| l == "turn-l"), 0.3);
+    let waits: Vec<f64> = junctions
+        .iter()
+        .filter(|s| red(s))
+        .map(|s| {
+            let own = ego(s);
+            let stops = s.objects.iter().filter_map(|o| o.behaviour.drive()).chain([&own]);
+            stops
+                .flat_map(|d| d.stops.iter().filter_map(|st| st.wait))
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect();
+    assert!(uniform(&waits, [3.0, 8.0]));
+    // At a green light without a left turn (whose arc may clear the line) every crossing
+    // vehicle stands at its line: [1, 4] of them.
+    let standing: Vec<f64> = green
+        .iter()
+        .filter(|s| ego(s).route.get(1).is_none_or(|l| l != "turn-l"))
+        .map(|s| objects_on(s, &["x-n", "x-s"]))
+        .collect();
+    assert!(uniform_counts(&standing, [1.0, 4.0], 1.0));
+
+    // Off junctions, with two or more lanes the ego's way: a cut-in 40%; without one, a
+    // slowdown 50%, slowing to [0.2, 0.6] of the ego's speed; a van double-parked in f0 15%
+    // where the ego is not in f0 and no cut-in comes from it.
+    let open: Vec<&crate::Scenario> = all.iter().filter(|s| !junction(s)).collect();
+    let multi: Vec<&crate::Scenario> = open.iter().copied().filter(|s| side(s) >= 2).collect();
+    share(&multi, &|s| cut_from(s).is_some(), 0.4);
+    let calm: Vec<&crate::Scenario> =
+        open.iter().copied().filter(|s| cut_from(s).is_none()).collect();
+    share(&calm, &|s| !ego(s).speed_changes.is_empty(), 0.5);
+    let slow: Vec<f64> = calm
+        .iter()
+        .filter_map(|s| ego(s).speed_changes.first().map(|c| c.speed / ego(s).speed))
+        .collect();
+    assert!(uniform(&slow, [0.2, 0.6]));
+    let vans: Vec<&crate::Scenario> = multi
+        .iter()
+        .copied()
+        .filter(|s| ego_lane(s) != 0 && cut_from(s).is_none_or(|l| l != "f0"))
+        .collect();
+    share(&vans, &|s| s.objects.iter().any(|o| o.id.ends_with("double-parked")), 0.15);
+
+    // Off junctions nothing is left out: [0, 3] pedestrians on each sidewalk, [0, 2] cyclists
+    // where there is a bike lane.
+    let walkers: Vec<f64> = open.iter().map(|s| objects_on(s, &["walk-r", "walk-l"])).collect();
+    assert!(uniform_counts(&walkers, [0.0, 3.0], 2.0));
+    let riders: Vec<f64> = open
+        .iter()
+        .filter(|s| lane(s, "bike").is_some())
+        .map(|s| objects_on(s, &["bike"]))
+        .collect();
+    assert!(uniform_counts(&riders, [0.0, 2.0], 1.0));
+
+    // Each other lane of the ego's side drives the ego's speed plus [-4, 4] m/s (never
+    // below 3 m/s, which the defaults cannot reach): its first vehicle's speed.
+    let spread: Vec<f64> = open
+        .iter()
+        .flat_map(|s| {
+            let (v, own) = (ego(s).speed, ego(s).route[0].clone());
+            (0..side(s)).map(|i| format!("f{i}")).filter(move |l| *l != own).filter_map(move |l| {
+                s.objects.iter().find_map(|o| match &o.behaviour {
+                    crate::Behaviour::Follow(d) if d.route[0] == l => Some(d.speed - v),
+                    _ => None,
+                })
+            })
+        })
+        .collect();
+    assert!(uniform(&spread, [-4.0, 4.0]));
+
+    // The ego's lane carries light bodies only, in the mix's proportions: sedan 0.45, SUV
+    // 0.25, van 0.08 and pickup 0.14 of 0.92.
+    let bodies: Vec<String> = all
+        .iter()
+        .flat_map(|s| {
+            let own = ego(s).route[0].clone();
+            s.objects
+                .iter()
+                .filter(move |o| o.behaviour.drive().is_some_and(|d| d.route[0] == own))
+                .filter(|o| !matches!(o.behaviour, crate::Behaviour::CutIn(_)))
+                .map(|o| format!("{:?}", o.vehicle.kind).to_lowercase())
+        })
+        .collect();
+    for (body, w) in [("sedan", 0.45), ("suv", 0.25), ("van", 0.08), ("pickup", 0.14)] {
+        let k = bodies.iter().filter(|b| *b == body).count();
+        assert!(near_share(k, bodies.len(), w / 0.92), "{body}: {k} of {}", bodies.len());
+    }
 }
 
 #[test]
@@ -146,44 +325,64 @@ fn the_ego_changes_lanes_at_the_rate_asked_for() {
 }
 
 #[test]
-fn the_ego_turns_right_at_the_rate_asked_for_at_the_speed_its_limit_allows() {
-    // Junctions only, always green, a right turn asked for half the time: 400 scenes, within
-    // 4 standard errors (0.1) of half of them turning, each from the outermost lane f0 onto
-    // the arc turn-r (a quarter turn right, radius in the default [8, 12] m) and on south.
-    // The turn's speed is sqrt(3 m/s^2 x radius), 4.9 to 6 m/s; the ego is down to it before
-    // the arc and holds it until past it: braking from 14 m/s to 4.9 m/s takes 9.1 / 3.5 +
-    // 3.5 / 2.5 = 4.0 s, so it brakes at least 4 s before it speeds up again.
+fn the_ego_turns_at_the_rates_asked_for_at_the_speed_its_limit_allows() {
+    // Junctions only, always green, a right turn asked for 40% of the time and a left one
+    // 40%: 500 scenes, each share within 4 standard errors (0.088) of 0.4. A right turn goes
+    // from the outermost lane f0 onto the arc turn-r (a quarter turn right, radius in the
+    // default [8, 12] m) and south; a left one from the innermost lane onto turn-l (a quarter
+    // left, [12, 18] m) and north. The turn's speed is sqrt(3 m/s^2 x radius) (4.9 to 7.3
+    // m/s); the ego is down to it before the arc and holds it until past it: braking from 14
+    // to 7.3 m/s takes at least 2 sqrt(6.7 / 2.5) = 3.3 s, so it slows at least 3 s before it
+    // speeds up again.
     let f = file(
-        "layouts = { straight = 0, curve = 0, junction = 1 }\nred = 0.0\nright_turn = 0.5",
-        400,
+        "layouts = { straight = 0, curve = 0, junction = 1 }\nred = 0.0\nright_turn = 0.4\nleft_turn = 0.4",
+        500,
     );
-    let all = scenes(&f, 400);
-    let mut turns = 0;
+    let all = scenes(&f, 500);
+    let (mut rights, mut lefts) = (0, 0);
     for (e, s) in all.iter().enumerate() {
         let drive = s.ego.drive().unwrap();
         if drive.route.len() == 1 {
             continue;
         }
-        turns += 1;
-        assert_eq!(drive.route, ["f0", "turn-r", "exit-r"], "episode {e}");
-        let arc = s.road.lanes.iter().find(|l| l.id == "turn-r").unwrap();
-        let crate::Segment::Arc(arc) = arc.segments[0] else { panic!("episode {e}: no arc") };
-        assert!((8.0..=12.0).contains(&arc.radius), "episode {e}: {}", arc.radius);
-        assert!((arc.angle + std::f64::consts::FRAC_PI_2).abs() < 1e-12, "episode {e}");
+        // The ego's side's lanes are f0, f1, ... (f0 outermost).
+        let side = s
+            .road
+            .lanes
+            .iter()
+            .filter(|l| l.id[1..].parse::<u32>().is_ok_and(|_| l.id.starts_with('f')));
+        let innermost = side.count() - 1;
+        let left = drive.route[1] == "turn-l";
+        let (lane, arc, exit, radii, angle) = if left {
+            (format!("f{innermost}"), "turn-l", "exit-l", 12.0..=18.0, std::f64::consts::FRAC_PI_2)
+        } else {
+            ("f0".to_owned(), "turn-r", "exit-r", 8.0..=12.0, -std::f64::consts::FRAC_PI_2)
+        };
+        if left {
+            lefts += 1
+        } else {
+            rights += 1
+        }
+        assert_eq!(drive.route, [lane.as_str(), arc, exit], "episode {e}");
+        let arc_lane = s.road.lanes.iter().find(|l| l.id == arc).unwrap();
+        let crate::Segment::Arc(a) = arc_lane.segments[0] else { panic!("episode {e}: no arc") };
+        assert!(radii.contains(&a.radius), "episode {e}: {}", a.radius);
+        assert!((a.angle - angle).abs() < 1e-12, "episode {e}");
         let [slow, on] = &drive.speed_changes[..] else { panic!("episode {e}: {drive:?}") };
-        assert!((slow.speed - (3.0 * arc.radius).sqrt().min(drive.speed)).abs() < 1e-9);
-        assert!(on.speed == drive.speed && on.at - slow.at >= 4.0, "episode {e}");
-        // Its vehicles behind in f0 go straight on, slowing after it.
+        assert!((slow.speed - (3.0 * a.radius).sqrt().min(drive.speed)).abs() < 1e-9);
+        assert!(on.speed == drive.speed && on.at - slow.at >= 3.0, "episode {e}");
+        // Its lane's vehicles go straight on, those behind it slowing after it.
         for o in &s.objects {
-            if let Some(d) = o.behaviour.drive().filter(|d| d.route[0] == "f0") {
-                assert_eq!(d.route, ["f0", "f0-on"], "episode {e}");
+            if let Some(d) = o.behaviour.drive().filter(|d| d.route[0] == lane) {
+                assert_eq!(d.route, [lane.clone(), format!("{lane}-on")], "episode {e}");
                 if d.s < drive.s {
                     assert!(d.speed_changes[0].at > slow.at, "episode {e}: {}", o.id);
                 }
             }
         }
     }
-    assert!(near_share(turns, all.len(), 0.5), "{turns} of {}", all.len());
+    assert!(near_share(rights, all.len(), 0.4), "{rights} right of {}", all.len());
+    assert!(near_share(lefts, all.len(), 0.4), "{lefts} left of {}", all.len());
 }
 
 #[test]
@@ -229,6 +428,11 @@ fn a_bad_parameter_is_located_and_a_given_road_refused() {
     assert!(e.contains("g.toml:2:") && e.contains("generate.lanes") && e.contains("[3, 1]"), "{e}");
     let e = err("[generate]\nred = 1.5\n");
     assert!(e.contains("generate.red") && e.contains("probability"), "{e}");
+    let e = err("[generate]\nright_turn = 0.6\nleft_turn = 0.5\n");
+    assert!(
+        e.contains("g.toml:3:") && e.contains("generate.left_turn") && e.contains("at most 1"),
+        "{e}"
+    );
     let e = err("[generate]\nlane_widht = [3, 3.5]\n");
     assert!(e.contains("lane_widht"), "{e}");
     let e = err("[generate]\n[road]\nlanes = []\n");
