@@ -93,8 +93,21 @@ fn an_ego_turning_at_a_junction_touches_nothing() {
     // crossing road's line where a left turn's arc swings over, so nothing touches. (Before
     // that last rule, one of these 80 had a left-turning ego touch a car standing there.)
     no_contact_in_whole_episodes(
-        "seed = 8\nepisodes = 80\n[generate]\nlayouts = { straight = 0, curve = 0, junction = 1 }\nred = 0.0\nright_turn = 0.5\nleft_turn = 0.5\n",
+        "seed = 8\nepisodes = 80\n[generate]\nlayouts = { straight = 0, curve = 0, junction = 1, t_junction = 0 }\nred = 0.0\nright_turn = 0.5\nleft_turn = 0.5\n",
         8,
         80,
+    );
+}
+
+#[test]
+fn a_t_junctions_side_road_turning_onto_the_egos_road_touches_nothing() {
+    // 60 T junctions at the red light for the ego's road: the side road's traffic turns right
+    // onto lane f0 ahead of the queues, every f0 vehicle past the line ahead of it, no
+    // cyclist where and when it crosses the bike lane, no pedestrian walking off the corner
+    // within 3 m of where it joins; the crosswalk's pedestrians cross on the other side.
+    no_contact_in_whole_episodes(
+        "seed = 12\nepisodes = 60\n[generate]\nlayouts = { straight = 0, curve = 0, junction = 0, t_junction = 1 }\nred = 1.0\n",
+        12,
+        60,
     );
 }

@@ -1,8 +1,9 @@
 //! Generated scenes (issue 19): a scenario file may describe a distribution of urban scenes
 //! instead of one, in a `[generate]` table, and every episode is a scene drawn from it by the
-//! episode's seed: a road (straight, curved, or straight with a crossing road and stop
-//! lines), lanes both ways with kerb parking, a bike lane and sidewalks, the ego in one of
-//! its lanes, and the traffic around it (`scene.rs` builds it).
+//! episode's seed: a road (straight, curved, or straight with a crossing road or a side road
+//! and stop lines), lanes both ways with kerb parking, a bike lane and sidewalks, the ego in
+//! one of its lanes, its route (straight on, changing lanes, or turning at the junction), and
+//! the traffic around it (`scene.rs` builds it).
 //!
 //! The generated scene is scenario text, read and checked like any scenario: the file's other
 //! tables (timing, lidar, labelling, perception, expectations) stay the file's, and only
@@ -154,11 +155,15 @@ pub struct Layouts {
     /// A straight road with a crossing road ahead of the ego: stop lines and a crosswalk.
     #[serde(default = "one")]
     pub junction: f64,
+    /// A straight road with a side road on the ego's right ahead of it (a T junction): stop
+    /// lines and a crosswalk; the side road's traffic turns right onto the ego's road.
+    #[serde(default = "one")]
+    pub t_junction: f64,
 }
 
 impl Default for Layouts {
     fn default() -> Layouts {
-        Layouts { straight: 1.0, curve: 1.0, junction: 1.0 }
+        Layouts { straight: 1.0, curve: 1.0, junction: 1.0, t_junction: 1.0 }
     }
 }
 
@@ -252,7 +257,13 @@ impl Generate {
             out.push(FieldProblem::new(format!("generate.{field}"), message));
         };
         let l = self.layouts;
-        for (name, w) in [("straight", l.straight), ("curve", l.curve), ("junction", l.junction)] {
+        let weights = [
+            ("straight", l.straight),
+            ("curve", l.curve),
+            ("junction", l.junction),
+            ("t_junction", l.t_junction),
+        ];
+        for (name, w) in weights {
             if !(w >= 0.0 && w.is_finite()) {
                 fail(
                     &format!("layouts.{name}"),
@@ -260,7 +271,7 @@ impl Generate {
                 );
             }
         }
-        if l.straight + l.curve + l.junction <= 0.0 {
+        if l.straight + l.curve + l.junction + l.t_junction <= 0.0 {
             fail("layouts", "needs a layout of positive weight".to_owned());
         }
         let counts = [

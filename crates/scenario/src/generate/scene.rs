@@ -121,6 +121,8 @@ struct Layout {
     /// A crossing road at this distance along the centre line, with the lane width of the
     /// crossing road's two lanes.
     junction: Option<f64>,
+    /// Whether the crossing road is a side road on the ego's right only (a T junction).
+    tee: bool,
 }
 
 impl Layout {
@@ -461,10 +463,48 @@ impl Turn {
     }
 }
 
+/// At a T junction, the side road's right turn onto the ego's outermost lane: `x-in` north up
+/// to the arc (at `x`, east of the side road's centre), `x-turn` a quarter right of `radius`,
+/// and `x-on` east along lane f0 (at lateral offset `y`).
+struct SideTurn {
+    x: f64,
+    y: f64,
+    radius: f64,
+}
+
+impl SideTurn {
+    /// Its three lanes.
+    fn lanes(&self, w: f64) -> String {
+        let arc = format!("{{ arc = {{ radius = {:?}, angle = {:?} }} }}", self.radius, -PI / 2.0);
+        let (arc_y, joins) = (self.y - self.radius, self.joins());
+        let mut out = lane_text(
+            "x-in",
+            (self.x, -CROSS_REACH_M, PI / 2.0),
+            w,
+            &format!("{{ line = {:?} }}", self.arc_s()),
+            &["x-turn"],
+        );
+        out += &lane_text("x-turn", (self.x, arc_y, PI / 2.0), w, &arc, &["x-on"]);
+        let on = format!("{{ line = {:?} }}", ROAD_M - joins);
+        out += &lane_text("x-on", (joins, self.y, 0.0), w, &on, &[]);
+        out
+    }
+
+    /// Where along `x-in` its arc starts.
+    fn arc_s(&self) -> f64 {
+        CROSS_REACH_M + self.y - self.radius
+    }
+
+    /// Where it joins lane f0, along the ego's road.
+    fn joins(&self) -> f64 {
+        self.x + self.radius
+    }
+}
+
 /// The scene of `episode` at `seed`: `[road]`, `[ego]` and `[[objects]]` as scenario text.
 pub(super) fn scene(g: &Generate, seed: u64, episode: u64) -> String {
     let mut d = Draws(draw::stream(seed, episode, "generate"));
-    let weights = [g.layouts.straight, g.layouts.curve, g.layouts.junction];
+    let weights = [g.layouts.straight, g.layouts.curve, g.layouts.junction, g.layouts.t_junction];
     let mut u = d.unit() * weights.iter().sum::<f64>();
     let layout_idx = weights
         .iter()
@@ -487,13 +527,15 @@ pub(super) fn scene(g: &Generate, seed: u64, episode: u64) -> String {
             Layout {
                 pieces: vec![Piece::Line(first), Piece::Arc(radius, angle), Piece::Line(rest)],
                 junction: None,
+                tee: false,
             }
         }
-        2 => Layout {
+        2 | 3 => Layout {
             pieces: vec![Piece::Line(ROAD_M)],
             junction: Some(EGO_S + 90.0 + d.unit() * 60.0),
+            tee: layout_idx == 3,
         },
-        _ => Layout { pieces: vec![Piece::Line(ROAD_M)], junction: None },
+        _ => Layout { pieces: vec![Piece::Line(ROAD_M)], junction: None, tee: false },
     };
     let parking = [d.chance(g.parking), d.chance(g.parking)];
     let bike_lane = d.chance(g.bike_lane);
@@ -511,7 +553,8 @@ pub(super) fn scene(g: &Generate, seed: u64, episode: u64) -> String {
             let radius = d.range(if left { g.left_turn_radius } else { g.turn_radius });
             let (lane, exit_x) = if left { (n - 1, xj + w / 2.0) } else { (0, xj - w / 2.0) };
             let y = -((n - lane) as f64 - 0.5) * w;
-            (u < g.right_turn + g.left_turn).then_some(Turn {
+            // A T junction has no road to the left.
+            (u < g.right_turn + g.left_turn && !(left && layout.tee)).then_some(Turn {
                 lane,
                 left,
                 radius,
@@ -576,10 +619,28 @@ pub(super) fn scene(g: &Generate, seed: u64, episode: u64) -> String {
     // Where a body standing or moving past the line at a red light keeps off: the crosswalk,
     // on which pedestrians walk, widened by a pedestrian's half.
     let clear_of_crosswalk = crosswalk + CROSSWALK_HALF_M + PEDESTRIAN_HALF_M;
+    // At a T junction the side road's lanes end at the ego's road, and its traffic turns right
+    // onto lane f0 (`SideTurn`).
+    let side_turn = layout.junction.filter(|_| layout.tee).map(|xj| SideTurn {
+        x: xj + w / 2.0,
+        y: fwd_offset(0),
+        radius: d.range(g.turn_radius),
+    });
     if let Some(xj) = layout.junction {
-        let reach = format!("{{ line = {:?} }}", 2.0 * CROSS_REACH_M);
-        out.push_str(&lane_text("x-n", (xj + w / 2.0, -CROSS_REACH_M, PI / 2.0), w, &reach, &[]));
-        out.push_str(&lane_text("x-s", (xj - w / 2.0, CROSS_REACH_M, -PI / 2.0), w, &reach, &[]));
+        let line = |l: f64| format!("{{ line = {l:?} }}");
+        let (north, south) = match &side_turn {
+            Some(side) => {
+                out.push_str(&side.lanes(w));
+                let reach = CROSS_REACH_M - outer_r;
+                ((-CROSS_REACH_M, line(reach)), (-outer_r, line(reach)))
+            }
+            None => {
+                let reach = line(2.0 * CROSS_REACH_M);
+                ((-CROSS_REACH_M, reach.clone()), (CROSS_REACH_M, reach))
+            }
+        };
+        out.push_str(&lane_text("x-n", (xj + w / 2.0, north.0, PI / 2.0), w, &north.1, &[]));
+        out.push_str(&lane_text("x-s", (xj - w / 2.0, south.0, -PI / 2.0), w, &south.1, &[]));
         let across = format!("{{ line = {:?} }}", outer_r + outer_l);
         out.push_str(&lane_text("crosswalk", (crosswalk, -outer_r, PI / 2.0), 2.5, &across, &[]));
     }
@@ -868,88 +929,16 @@ pub(super) fn scene(g: &Generate, seed: u64, episode: u64) -> String {
         }
     }
 
-    // Cyclists in the bike lane and pedestrians on the sidewalks: one speed a lane, spaced
-    // apart, so none runs into another. At a junction the cyclists keep to the ego's light
-    // (at a red one they queue at its line; past it, none is on the crosswalk), and the
-    // pedestrians wait at the corner before the crosswalk and the crossing road, whatever the
-    // light: they would walk into the crossing road's traffic or the crosswalk's walkers.
-    let cyclists = if bike_lane { d.count(g.cyclists) } else { 0 };
-    let v_bike = 3.5 + d.unit() * 2.5;
-    let bikes: Vec<f64> =
-        (0..cyclists).map(|k| EGO_S - 20.0 + 25.0 * f64::from(k) + d.unit() * 15.0).collect();
-    let waiting: Vec<(f64, f64)> =
-        bikes.iter().filter(|&&s| s < line_f).map(|&s| (s, CYCLIST_MAX_M)).collect();
-    // The waiting are the first cyclists (they start 25 m apart, in order), so a cyclist's
-    // index is its place among them.
-    let bike_stops = if red { queue(&waiting, line_f, v_bike, wait) } else { Vec::new() };
-    // Where an ego turning right crosses the bike lane, along it: none is there from 2 s
-    // before the ego reaches the arc until 2 s after it is through (riding on at its speed,
-    // the light being green).
-    let hook = turn
-        .as_ref()
-        .filter(|t| !t.left)
-        .map(|t| (t.start - CYCLIST_MAX_M - 3.0, t.exit_x + w / 2.0 + 3.0));
-    for (k, &s) in bikes.iter().enumerate() {
-        if let (Some((lo, hi)), Some((at, out))) = (hook, turn_window)
-            && s + v_bike * (out + 2.0) >= lo
-            && s + v_bike * (at - 2.0).max(0.0) <= hi
-        {
-            continue;
-        }
-        let stop = match (red, bike_stops.get(k)) {
-            (false, _) => None,
-            (true, Some(None)) => continue,
-            (true, Some(stop)) => *stop,
-            (true, None) if s - CYCLIST_MAX_M / 2.0 > clear_of_crosswalk => None,
-            (true, None) => continue,
-        };
-        let stops = stop.map_or(String::new(), stop_text);
-        let _ = write!(
-            objects,
-            "[[objects]]\nid = \"{}\"\nvehicle = {{ type = \"cyclist\" }}\nbehaviour.follow = {{ route = [\"bike\"], s = {s:?}, speed = {v_bike:?}{stops} }}\n\n",
-            id(format!("bike-{k}"))
-        );
-    }
-    // The corner a pedestrian waits at: the stretch of the ego's road from the crosswalk's
-    // near edge to the crossing road's far edge, widened by a pedestrian's half.
-    let corner = layout.junction.map(|xj| {
-        (crosswalk - CROSSWALK_HALF_M - PEDESTRIAN_HALF_M, xj + cross_half + PEDESTRIAN_HALF_M)
-    });
-    for (lane, offset, forward) in [("walk-r", walk_r, true), ("walk-l", walk_l, false)] {
-        let count = d.count(g.pedestrians);
-        let v = 1.0 + d.unit() * 0.6;
-        let length = layout.length(offset);
-        for k in 0..count {
-            let x = EGO_S + 10.0 * f64::from(k) * 3.0 + d.unit() * 20.0;
-            // Where along the road it stands (walk-l runs against the ego, from the far end).
-            let (s, at) = if forward { (x, x) } else { (length - x - 40.0, x + 40.0) };
-            // Its stop before the corner, if it walks towards it.
-            let stop = match corner {
-                Some((lo, _)) if forward && at + PEDESTRIAN_STOP_M <= lo => Some(lo),
-                Some((_, hi)) if !forward && at - PEDESTRIAN_STOP_M >= hi => Some(length - hi),
-                Some((lo, hi)) if at + PEDESTRIAN_HALF_M > lo && at - PEDESTRIAN_HALF_M < hi => {
-                    continue;
-                }
-                Some((lo, hi)) if (forward && at < lo) || (!forward && at > hi) => continue,
-                _ => None,
-            };
-            // Where it waits, off an ego's path through a right turn.
-            let waits_at = stop.map_or(at, |s| if forward { s } else { length - s });
-            if turn.as_ref().is_some_and(|t| t.distance((waits_at, offset)) < TURN_CLEAR_M) {
-                continue;
-            }
-            let stops = stop.map_or(String::new(), |s| format!(", stops = [{{ s = {s:?} }}]"));
-            let _ = write!(
-                objects,
-                "[[objects]]\nid = \"{}\"\nvehicle = {{ type = \"pedestrian\" }}\nbehaviour.follow = {{ route = [\"{lane}\"], s = {s:?}, speed = {v:?}{stops} }}\n\n",
-                id(format!("{lane}-{k}"))
-            );
-        }
-    }
-
     // The crossing road: at a red light for the ego's road its traffic drives through (and
     // pedestrians cross the ego's road on the crosswalk); at a green light it stands at its
-    // lines.
+    // lines. At a T junction it all comes from the side road, and at the red light turns
+    // right onto lane f0 at the turn's speed, speeding up to f0's once through: each is off
+    // its arc within 2.5 s of the ego's road's queues starting (their first vehicle, from
+    // rest at the default jerk and acceleration, takes about 3.8 s over the 1.5 lane widths
+    // and 7 m from its line to the arc's second half, where the arc is in f0), and every f0
+    // vehicle past the line is ahead of where it joins when it starts the turn; when each is
+    // on its arc (from, to) is in `side_windows`.
+    let mut side_windows: Vec<(f64, f64)> = Vec::new();
     if let Some(xj) = layout.junction {
         let crossing = d.count(g.crossing);
         let v = 8.0 + d.unit() * 4.0;
@@ -957,12 +946,36 @@ pub(super) fn scene(g: &Generate, seed: u64, episode: u64) -> String {
         let edge = [("x-n", CROSS_REACH_M - outer_r), ("x-s", CROSS_REACH_M - outer_l)];
         // Each lane's next vehicle starts behind the last: a body and 10 to 40 m further.
         let mut next = [edge[0].1 - 5.0, edge[1].1 - 5.0];
+        // A side road's first turner may be up to halfway round its arc.
+        if let (true, Some(turn)) = (red, &side_turn) {
+            next[0] = turn.arc_s() + PI / 4.0 * turn.radius + LIGHT_MAX_M / 2.0;
+        }
         for k in 0..crossing {
-            let side = (k % 2) as usize;
+            let side = if layout.tee { 0 } else { (k % 2) as usize };
             let (lane, edge_s) = edge[side];
-            let nth = f64::from(k / 2);
+            let nth = f64::from(if layout.tee { k } else { k / 2 });
             let (body, _) = d.body(false);
-            if red {
+            if let (true, Some(turn)) = (red, &side_turn) {
+                let s = (next[0] - LIGHT_MAX_M / 2.0 - d.unit() * 30.0).max(0.0);
+                let v_f0 = speeds[0];
+                let v =
+                    (crate::Limits::default().lateral_acceleration * turn.radius).sqrt().min(v_f0);
+                let t_in = (turn.arc_s() - s) / v;
+                let t_out = t_in + (PI / 2.0 * turn.radius + LIGHT_MAX_M) / v;
+                let ahead = lanes[0].iter().all(|m| {
+                    m.s < line_f || m.s + v_f0 * t_in.max(0.0) - m.half() >= turn.joins() + 2.0
+                });
+                if t_out > wait + 2.5 || !ahead {
+                    continue;
+                }
+                next[0] = s - LIGHT_MAX_M / 2.0 - 10.0;
+                side_windows.push((t_in, t_out));
+                let _ = write!(
+                    objects,
+                    "[[objects]]\nid = \"{}\"\nvehicle = {{ type = \"{body}\" }}\nbehaviour.crossing = {{ route = [\"x-in\", \"x-turn\", \"x-on\"], s = {s:?}, speed = {v:?}, speed_changes = [{{ at = {t_out:?}, speed = {v_f0:?} }}] }}\n\n",
+                    id(format!("x-in-{k}")),
+                );
+            } else if red {
                 let s = next[side] - LIGHT_MAX_M / 2.0 - d.unit() * 30.0;
                 // It must be across the ego's road, its rear past the far edge, when the
                 // queues on the ego's road start (`wait` from now); one that would not be is
@@ -1026,6 +1039,98 @@ pub(super) fn scene(g: &Generate, seed: u64, episode: u64) -> String {
             }
         }
     }
+    // Cyclists in the bike lane and pedestrians on the sidewalks: one speed a lane, spaced
+    // apart, so none runs into another. At a junction the cyclists keep to the ego's light
+    // (at a red one they queue at its line; past it, none is on the crosswalk), and the
+    // pedestrians wait at the corner before the crosswalk and the crossing road, whatever the
+    // light: they would walk into the crossing road's traffic or the crosswalk's walkers.
+    let cyclists = if bike_lane { d.count(g.cyclists) } else { 0 };
+    let v_bike = 3.5 + d.unit() * 2.5;
+    let bikes: Vec<f64> =
+        (0..cyclists).map(|k| EGO_S - 20.0 + 25.0 * f64::from(k) + d.unit() * 15.0).collect();
+    let waiting: Vec<(f64, f64)> =
+        bikes.iter().filter(|&&s| s < line_f).map(|&s| (s, CYCLIST_MAX_M)).collect();
+    // The waiting are the first cyclists (they start 25 m apart, in order), so a cyclist's
+    // index is its place among them.
+    let bike_stops = if red { queue(&waiting, line_f, v_bike, wait) } else { Vec::new() };
+    // Where and when a turn crosses the bike lane (an ego's right turn, a side road's turns
+    // at a T junction): stretches of it, along it, and times; no cyclist is in one from 2 s
+    // before the turner reaches its arc until 2 s after it is through (riding on at its speed).
+    let mut hooks: Vec<((f64, f64), (f64, f64))> = Vec::new();
+    if let (Some(t), Some(window)) = (turn.as_ref().filter(|t| !t.left), turn_window) {
+        hooks.push(((t.start - CYCLIST_MAX_M - 3.0, t.exit_x + w / 2.0 + 3.0), window));
+    }
+    if let Some(side) = &side_turn {
+        let stretch = (side.x - w / 2.0 - CYCLIST_MAX_M, side.joins() + 3.0);
+        hooks.extend(side_windows.iter().map(|&window| (stretch, window)));
+    }
+    for (k, &s) in bikes.iter().enumerate() {
+        let hooked = hooks.iter().any(|&((lo, hi), (at, out))| {
+            s + v_bike * (out + 2.0) >= lo && s + v_bike * (at - 2.0).max(0.0) <= hi
+        });
+        if hooked {
+            continue;
+        }
+        let stop = match (red, bike_stops.get(k)) {
+            (false, _) => None,
+            (true, Some(None)) => continue,
+            (true, Some(stop)) => *stop,
+            (true, None) if s - CYCLIST_MAX_M / 2.0 > clear_of_crosswalk => None,
+            (true, None) => continue,
+        };
+        let stops = stop.map_or(String::new(), stop_text);
+        let _ = write!(
+            objects,
+            "[[objects]]\nid = \"{}\"\nvehicle = {{ type = \"cyclist\" }}\nbehaviour.follow = {{ route = [\"bike\"], s = {s:?}, speed = {v_bike:?}{stops} }}\n\n",
+            id(format!("bike-{k}"))
+        );
+    }
+    // The corner a pedestrian waits at: the stretch of the ego's road from the crosswalk's
+    // near edge to the crossing road's far edge, widened by a pedestrian's half.
+    let corner = layout.junction.map(|xj| {
+        (crosswalk - CROSSWALK_HALF_M - PEDESTRIAN_HALF_M, xj + cross_half + PEDESTRIAN_HALF_M)
+    });
+    for (lane, offset, forward) in [("walk-r", walk_r, true), ("walk-l", walk_l, false)] {
+        let count = d.count(g.pedestrians);
+        let v = 1.0 + d.unit() * 0.6;
+        let length = layout.length(offset);
+        for k in 0..count {
+            let x = EGO_S + 10.0 * f64::from(k) * 3.0 + d.unit() * 20.0;
+            // Where along the road it stands (walk-l runs against the ego, from the far end).
+            let (s, at) = if forward { (x, x) } else { (length - x - 40.0, x + 40.0) };
+            // Its stop before the corner, if it walks towards it.
+            let stop = match corner {
+                Some((lo, _)) if forward && at + PEDESTRIAN_STOP_M <= lo => Some(lo),
+                Some((_, hi)) if !forward && at - PEDESTRIAN_STOP_M >= hi => Some(length - hi),
+                Some((lo, hi)) if at + PEDESTRIAN_HALF_M > lo && at - PEDESTRIAN_HALF_M < hi => {
+                    continue;
+                }
+                Some((lo, hi)) if (forward && at < lo) || (!forward && at > hi) => continue,
+                _ => None,
+            };
+            // Where it waits, off an ego's path through a turn; and past the corner of a T
+            // junction whose side road turns onto the ego's road, beyond 3 m of where it joins
+            // (it walks on away from the arc).
+            let waits_at = stop.map_or(at, |s| if forward { s } else { length - s });
+            if turn.as_ref().is_some_and(|t| t.distance((waits_at, offset)) < TURN_CLEAR_M) {
+                continue;
+            }
+            let side_arc = side_turn.as_ref().filter(|_| !side_windows.is_empty());
+            if forward
+                && stop.is_none()
+                && side_arc.is_some_and(|side| at < side.joins() + TURN_CLEAR_M)
+            {
+                continue;
+            }
+            let stops = stop.map_or(String::new(), |s| format!(", stops = [{{ s = {s:?} }}]"));
+            let _ = write!(
+                objects,
+                "[[objects]]\nid = \"{}\"\nvehicle = {{ type = \"pedestrian\" }}\nbehaviour.follow = {{ route = [\"{lane}\"], s = {s:?}, speed = {v:?}{stops} }}\n\n",
+                id(format!("{lane}-{k}"))
+            );
+        }
+    }
+
     out.push_str(&objects);
     out
 }

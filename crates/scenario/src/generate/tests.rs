@@ -47,8 +47,9 @@ fn near_share(k: usize, n: usize, p: f64) -> bool {
 
 #[test]
 fn the_documented_distributions_come_out() {
-    // 600 scenes of the defaults: each layout a third (a junction has the crossing lanes, a
-    // curve an arc), 1 to 3 lanes each a third, a kerb with parking 70% of the time.
+    // 600 scenes of the defaults: each layout a quarter (a junction, four-way or T, has the
+    // crossing lanes, a T junction its side road's turn, a curve an arc), 1 to 3 lanes each a
+    // third, a kerb with parking 70% of the time.
     let f = file("", 600);
     let all = scenes(&f, 600);
     let n = all.len();
@@ -57,9 +58,11 @@ fn the_documented_distributions_come_out() {
         s.road.lanes[0].segments.iter().any(|seg| matches!(seg, crate::Segment::Arc(_)))
     };
     let junctions = all.iter().filter(|s| has(s, "x-n")).count();
+    let tees = all.iter().filter(|s| has(s, "x-turn")).count();
     let curves = all.iter().filter(|s| arc(s)).count();
-    assert!(near_share(junctions, n, 1.0 / 3.0), "{junctions} of {n}");
-    assert!(near_share(curves, n, 1.0 / 3.0), "{curves} of {n}");
+    assert!(near_share(junctions, n, 0.5), "{junctions} of {n}");
+    assert!(near_share(tees, n, 0.25), "{tees} of {n}");
+    assert!(near_share(curves, n, 0.25), "{curves} of {n}");
     for lanes in 1..=3 {
         let k = all
             .iter()
@@ -156,13 +159,16 @@ fn every_other_documented_distribution_comes_out() {
     assert!(uniform(&curves.iter().map(|c| c.0).collect::<Vec<_>>(), [80.0, 300.0]));
     assert!(uniform(&curves.iter().map(|c| c.1).collect::<Vec<_>>(), [0.3, 0.9]));
 
-    // At a junction the red light 60%; at a green one a right turn 30% and a left one 30%;
+    // At a junction the red light 60%; at a green one a right turn 30% and, at a four-way
+    // one, a left one 30%;
     // at a red one the first of a queue stands `wait`, [3, 8] s (every later one 2 s more).
     let junctions: Vec<&crate::Scenario> = all.iter().filter(|s| junction(s)).collect();
     share(&junctions, &|s| red(s), 0.6);
     let green: Vec<&crate::Scenario> = junctions.iter().copied().filter(|s| !red(s)).collect();
     share(&green, &|s| ego(s).route.get(1).is_some_and(|l| l == "turn-r"), 0.3);
-    share(&green, &|s| ego(s).route.get(1).is_some_and(|l| l == "turn-l"), 0.3);
+    let four_way: Vec<&crate::Scenario> =
+        green.iter().copied().filter(|s| lane(s, "x-turn").is_none()).collect();
+    share(&four_way, &|s| ego(s).route.get(1).is_some_and(|l| l == "turn-l"), 0.3);
     let waits: Vec<f64> = junctions
         .iter()
         .filter(|s| red(s))
@@ -273,7 +279,7 @@ fn occupancy_fills_the_stalls_asked_for() {
     // hold 0.8 x 41 = 32.8 cars on average (Binomial(41, 0.8): sd 2.56 a kerb, so the mean
     // over 300 scenes within 4 x 2.56 / sqrt(300) = 0.59).
     let f = file(
-        "layouts = { straight = 1, curve = 0, junction = 0 }\nparking = 1.0\noccupancy = [0.8, 0.8]\ndouble_parked = 0.0",
+        "layouts = { straight = 1, curve = 0, junction = 0, t_junction = 0 }\nparking = 1.0\noccupancy = [0.8, 0.8]\ndouble_parked = 0.0",
         300,
     );
     let all = scenes(&f, 300);
@@ -299,7 +305,7 @@ fn the_ego_changes_lanes_at_the_rate_asked_for() {
     // scenes (400 of them: within 4 standard errors, 0.1, of 0.5), each into the other lane,
     // 1 to 7 s in, taking 4.3 to 8.3 s.
     let f = file(
-        "layouts = { straight = 1, curve = 0, junction = 0 }\nlanes = [2, 2]\ncut_in = 0.0\nslowdown = 0.0\ndouble_parked = 0.0\nego_speed = [10, 10]\nego_lane_changes_per_km = 2.5",
+        "layouts = { straight = 1, curve = 0, junction = 0, t_junction = 0 }\nlanes = [2, 2]\ncut_in = 0.0\nslowdown = 0.0\ndouble_parked = 0.0\nego_speed = [10, 10]\nego_lane_changes_per_km = 2.5",
         400,
     );
     let all = scenes(&f, 400);
@@ -316,7 +322,7 @@ fn the_ego_changes_lanes_at_the_rate_asked_for() {
     assert!(near_share(changes, all.len(), 0.5), "{changes} of {}", all.len());
     // The default rate gives one in a few per cent of such scenes: 0.225 per km over 200 m.
     let f = file(
-        "layouts = { straight = 1, curve = 0, junction = 0 }\nlanes = [2, 2]\ncut_in = 0.0\nslowdown = 0.0\ndouble_parked = 0.0\nego_speed = [10, 10]",
+        "layouts = { straight = 1, curve = 0, junction = 0, t_junction = 0 }\nlanes = [2, 2]\ncut_in = 0.0\nslowdown = 0.0\ndouble_parked = 0.0\nego_speed = [10, 10]",
         400,
     );
     let changes =
@@ -335,7 +341,7 @@ fn the_ego_turns_at_the_rates_asked_for_at_the_speed_its_limit_allows() {
     // to 7.3 m/s takes at least 2 sqrt(6.7 / 2.5) = 3.3 s, so it slows at least 3 s before it
     // speeds up again.
     let f = file(
-        "layouts = { straight = 0, curve = 0, junction = 1 }\nred = 0.0\nright_turn = 0.4\nleft_turn = 0.4",
+        "layouts = { straight = 0, curve = 0, junction = 1, t_junction = 0 }\nred = 0.0\nright_turn = 0.4\nleft_turn = 0.4",
         500,
     );
     let all = scenes(&f, 500);
@@ -383,6 +389,59 @@ fn the_ego_turns_at_the_rates_asked_for_at_the_speed_its_limit_allows() {
     }
     assert!(near_share(rights, all.len(), 0.4), "{rights} right of {}", all.len());
     assert!(near_share(lefts, all.len(), 0.4), "{lefts} left of {}", all.len());
+}
+
+#[test]
+fn a_t_junctions_side_road_turns_right_onto_the_egos_road_before_its_queues_start() {
+    // T junctions only, always red for the ego's road: the side road's traffic turns right
+    // onto lane f0 along x-in, x-turn (a quarter right, radius [8, 12] m) and x-on, at the
+    // turn's speed sqrt(3 m/s^2 x radius) or f0's if slower, then at f0's speed; the side road
+    // has no lane north of the ego's road, and no vehicle drives across it. Each is off its
+    // arc (its centre a longest body past its end) within 2.5 s of the queues starting: at
+    // most `wait` + 2.5 s, `wait` being the ego's road's first standing time.
+    let f =
+        file("layouts = { straight = 0, curve = 0, junction = 0, t_junction = 1 }\nred = 1.0", 200);
+    let mut turners = 0;
+    for (e, s) in scenes(&f, 200).iter().enumerate() {
+        let lane = |id: &str| s.road.lanes.iter().find(|l| l.id == id).unwrap();
+        let crate::Segment::Arc(arc) = lane("x-turn").segments[0] else { panic!("episode {e}") };
+        assert!((8.0..=12.0).contains(&arc.radius) && arc.angle < 0.0, "episode {e}");
+        assert!(lane("x-s").start.y < 0.0 && lane("x-n").start.y < 0.0, "episode {e}");
+        let f0_speed = |lane: &str| {
+            s.objects
+                .iter()
+                .find_map(|o| o.behaviour.drive().filter(|d| d.route[0] == lane).map(|d| d.speed))
+        };
+        let waits = s
+            .ego
+            .drive()
+            .unwrap()
+            .stops
+            .iter()
+            .filter_map(|st| st.wait)
+            .fold(f64::INFINITY, f64::min);
+        for o in &s.objects {
+            let Some(d) = o.behaviour.drive() else { continue };
+            assert!(
+                d.route[0] != "x-n" && d.route[0] != "x-s",
+                "episode {e}: {} drives across",
+                o.id
+            );
+            if d.route[0] != "x-in" {
+                continue;
+            }
+            turners += 1;
+            assert_eq!(d.route, ["x-in", "x-turn", "x-on"], "episode {e}");
+            let turn = (3.0 * arc.radius).sqrt();
+            let [on] = &d.speed_changes[..] else { panic!("episode {e}: {d:?}") };
+            assert!(d.speed <= turn + 1e-9 && on.speed >= d.speed, "episode {e}: {d:?}");
+            if let Some(v) = f0_speed("f0") {
+                assert!((on.speed - v).abs() < 1e-9, "episode {e}: {} against {v}", on.speed);
+            }
+            assert!(on.at <= waits + 2.5 + 1e-9, "episode {e}: through at {} after {waits}", on.at);
+        }
+    }
+    assert!(turners > 50, "{turners} side-road turners in 200 scenes");
 }
 
 #[test]
