@@ -163,12 +163,10 @@ impl Layout {
     /// The `[[road.lanes]]` entry of a lane at `offset`, forward (the ego's way) or back.
     fn lane(&self, id: &str, width: f64, offset: f64, forward: bool) -> String {
         let piece = |p: &Piece, sign: f64| match *p {
-            Piece::Line(l) => format!("{{ line = {l:?} }}"),
-            Piece::Arc(radius, angle) => format!(
-                "{{ arc = {{ radius = {:?}, angle = {:?} }} }}",
-                Layout::radius(radius, angle, offset),
-                sign * angle
-            ),
+            Piece::Line(l) => line_text(l),
+            Piece::Arc(radius, angle) => {
+                arc_text(Layout::radius(radius, angle, offset), sign * angle)
+            }
         };
         let (start, segments): ((f64, f64, f64), Vec<String>) = if forward {
             ((0.0, offset, 0.0), self.pieces.iter().map(|p| piece(p, 1.0)).collect())
@@ -178,6 +176,16 @@ impl Layout {
         };
         lane_text(id, start, width, &segments.join(", "), &[])
     }
+}
+
+/// A straight segment of `length` metres, as a TOML inline table.
+fn line_text(length: f64) -> String {
+    format!("{{ line = {length:?} }}")
+}
+
+/// An arc segment of `radius` turning by `angle` (positive: left), as a TOML inline table.
+fn arc_text(radius: f64, angle: f64) -> String {
+    format!("{{ arc = {{ radius = {radius:?}, angle = {angle:?} }} }}")
 }
 
 /// A `[[road.lanes]]` entry: its id, start pose `(x, y, heading)`, width, segments (TOML
@@ -376,6 +384,27 @@ struct Turn {
     y: f64,
 }
 
+/// How fast a car takes a turn of `radius`: at the default lateral acceleration limit (the
+/// generated scenes' vehicles keep the default limits).
+fn turn_speed(radius: f64) -> f64 {
+    (crate::Limits::default().lateral_acceleration * radius).sqrt()
+}
+
+/// How long a longest light body driving `speed` takes from the start of a quarter turn of
+/// `radius` until its rear is past the arc's end, seconds.
+fn quarter_turn_time(radius: f64, speed: f64) -> f64 {
+    (PI / 2.0 * radius + LIGHT_MAX_M) / speed
+}
+
+/// Whether a body `half` long either side of its centre, at `x` along the road at t = 0 and
+/// moving at `v` (signed), is within the stretch `[lo, hi]` at some time from 2 s before a
+/// turner reaches its arc (`at`) to 2 s after it is through (`out`): what a turn that cannot
+/// yield must find clear.
+fn in_the_way(x: f64, v: f64, half: f64, (at, out): (f64, f64), (lo, hi): (f64, f64)) -> bool {
+    let (a, b) = (x + v * (at - 2.0).max(0.0), x + v * (out + 2.0));
+    a.min(b) - half <= hi && a.max(b) + half >= lo
+}
+
 /// When and how fast the ego drives a turn, its times in seconds.
 struct TurnPlan {
     /// The turn's speed, m/s.
@@ -410,17 +439,14 @@ impl Turn {
     fn lanes(&self, w: f64) -> String {
         let (arc_id, exit_id) = self.names();
         let (lane, on) = (format!("f{}", self.lane), format!("f{}-on", self.lane));
-        let line = |l: f64| format!("{{ line = {l:?} }}");
-        let arc = format!(
-            "{{ arc = {{ radius = {:?}, angle = {:?} }} }}",
-            self.radius,
-            self.sign() * PI / 2.0
-        );
-        let mut out = lane_text(&lane, (0.0, self.y, 0.0), w, &line(self.start), &[&on, arc_id]);
-        out += &lane_text(&on, (self.start, self.y, 0.0), w, &line(ROAD_M - self.start), &[]);
-        out += &lane_text(arc_id, (self.start, self.y, 0.0), w, &arc, &[exit_id]);
+        let arc = arc_text(self.radius, self.sign() * PI / 2.0);
+        let start = (self.start, self.y, 0.0);
+        let mut out =
+            lane_text(&lane, (0.0, self.y, 0.0), w, &line_text(self.start), &[&on, arc_id]);
+        out += &lane_text(&on, start, w, &line_text(ROAD_M - self.start), &[]);
+        out += &lane_text(arc_id, start, w, &arc, &[exit_id]);
         let exit = (self.exit_x, self.y + self.sign() * self.radius, self.sign() * PI / 2.0);
-        out += &lane_text(exit_id, exit, w, &line(EXIT_M), &[]);
+        out += &lane_text(exit_id, exit, w, &line_text(EXIT_M), &[]);
         out
     }
 
@@ -431,13 +457,13 @@ impl Turn {
     /// so that its mean speed is the two speeds' mean.
     fn plan(&self, v: f64) -> TurnPlan {
         let limits = crate::Limits::default();
-        let speed = (limits.lateral_acceleration * self.radius).sqrt().min(v);
+        let speed = turn_speed(self.radius).min(v);
         let (dv, a, j) = (v - speed, limits.deceleration, limits.jerk);
         let change = if dv >= a * a / j { dv / a + a / j } else { 2.0 * (dv / j).sqrt() };
         let braking = (v + speed) / 2.0 * change;
         let brake = ((self.start - TURN_READY_M - EGO_S - braking) / v).max(0.0);
         let at = brake + change + TURN_READY_M / speed;
-        let out = at + (PI / 2.0 * self.radius + LIGHT_MAX_M) / speed;
+        let out = at + quarter_turn_time(self.radius, speed);
         TurnPlan { speed, brake, at, out }
     }
 
@@ -475,18 +501,13 @@ struct SideTurn {
 impl SideTurn {
     /// Its three lanes.
     fn lanes(&self, w: f64) -> String {
-        let arc = format!("{{ arc = {{ radius = {:?}, angle = {:?} }} }}", self.radius, -PI / 2.0);
         let (arc_y, joins) = (self.y - self.radius, self.joins());
-        let mut out = lane_text(
-            "x-in",
-            (self.x, -CROSS_REACH_M, PI / 2.0),
-            w,
-            &format!("{{ line = {:?} }}", self.arc_s()),
-            &["x-turn"],
-        );
+        let approach = line_text(self.arc_s());
+        let mut out =
+            lane_text("x-in", (self.x, -CROSS_REACH_M, PI / 2.0), w, &approach, &["x-turn"]);
+        let arc = arc_text(self.radius, -PI / 2.0);
         out += &lane_text("x-turn", (self.x, arc_y, PI / 2.0), w, &arc, &["x-on"]);
-        let on = format!("{{ line = {:?} }}", ROAD_M - joins);
-        out += &lane_text("x-on", (joins, self.y, 0.0), w, &on, &[]);
+        out += &lane_text("x-on", (joins, self.y, 0.0), w, &line_text(ROAD_M - joins), &[]);
         out
     }
 
@@ -627,21 +648,20 @@ pub(super) fn scene(g: &Generate, seed: u64, episode: u64) -> String {
         radius: d.range(g.turn_radius),
     });
     if let Some(xj) = layout.junction {
-        let line = |l: f64| format!("{{ line = {l:?} }}");
         let (north, south) = match &side_turn {
             Some(side) => {
                 out.push_str(&side.lanes(w));
-                let reach = CROSS_REACH_M - outer_r;
-                ((-CROSS_REACH_M, line(reach)), (-outer_r, line(reach)))
+                let reach = line_text(CROSS_REACH_M - outer_r);
+                ((-CROSS_REACH_M, reach.clone()), (-outer_r, reach))
             }
             None => {
-                let reach = line(2.0 * CROSS_REACH_M);
+                let reach = line_text(2.0 * CROSS_REACH_M);
                 ((-CROSS_REACH_M, reach.clone()), (CROSS_REACH_M, reach))
             }
         };
         out.push_str(&lane_text("x-n", (xj + w / 2.0, north.0, PI / 2.0), w, &north.1, &[]));
         out.push_str(&lane_text("x-s", (xj - w / 2.0, south.0, -PI / 2.0), w, &south.1, &[]));
-        let across = format!("{{ line = {:?} }}", outer_r + outer_l);
+        let across = line_text(outer_r + outer_l);
         out.push_str(&lane_text("crosswalk", (crosswalk, -outer_r, PI / 2.0), 2.5, &across, &[]));
     }
 
@@ -860,13 +880,9 @@ pub(super) fn scene(g: &Generate, seed: u64, episode: u64) -> String {
         // An ego turning left crosses this lane: none is in the turn's stretch of it from 2 s
         // before the ego reaches the arc until 2 s after it is through (driving on at its
         // speed: the gap the ego turns through).
-        if let (Some(t), Some((at, out))) = (turn.as_ref().filter(|t| t.left), turn_window) {
-            let (lo, hi) = (t.start - 5.0, t.exit_x + 5.0);
-            movers.retain(|mv| {
-                let (near, far) =
-                    (length - mv.s - v * (out + 2.0), length - mv.s - v * (at - 2.0).max(0.0));
-                far + mv.half() < lo || near - mv.half() > hi
-            });
+        if let (Some(t), Some(window)) = (turn.as_ref().filter(|t| t.left), turn_window) {
+            let stretch = (t.start - 5.0, t.exit_x + 5.0);
+            movers.retain(|mv| !in_the_way(length - mv.s, -v, mv.half(), window, stretch));
         }
         let line = red.then_some(line_b);
         if red {
@@ -958,10 +974,9 @@ pub(super) fn scene(g: &Generate, seed: u64, episode: u64) -> String {
             if let (true, Some(turn)) = (red, &side_turn) {
                 let s = (next[0] - LIGHT_MAX_M / 2.0 - d.unit() * 30.0).max(0.0);
                 let v_f0 = speeds[0];
-                let v =
-                    (crate::Limits::default().lateral_acceleration * turn.radius).sqrt().min(v_f0);
+                let v = turn_speed(turn.radius).min(v_f0);
                 let t_in = (turn.arc_s() - s) / v;
-                let t_out = t_in + (PI / 2.0 * turn.radius + LIGHT_MAX_M) / v;
+                let t_out = t_in + quarter_turn_time(turn.radius, v);
                 let ahead = lanes[0].iter().all(|m| {
                     m.s < line_f || m.s + v_f0 * t_in.max(0.0) - m.half() >= turn.joins() + 2.0
                 });
@@ -1065,10 +1080,7 @@ pub(super) fn scene(g: &Generate, seed: u64, episode: u64) -> String {
         hooks.extend(side_windows.iter().map(|&window| (stretch, window)));
     }
     for (k, &s) in bikes.iter().enumerate() {
-        let hooked = hooks.iter().any(|&((lo, hi), (at, out))| {
-            s + v_bike * (out + 2.0) >= lo && s + v_bike * (at - 2.0).max(0.0) <= hi
-        });
-        if hooked {
+        if hooks.iter().any(|&(stretch, window)| in_the_way(s, v_bike, 0.0, window, stretch)) {
             continue;
         }
         let stop = match (red, bike_stops.get(k)) {

@@ -10,6 +10,16 @@ fn file(generate: &str, episodes: u64) -> ScenarioFile {
     ScenarioFile::from_source(Source::new("gen.toml", text)).unwrap()
 }
 
+/// How many lanes the scene's ego side has: `f0`, `f1`, ... (`f0` outermost; a turn's `fK-on`
+/// is not one).
+fn side_lanes(s: &crate::Scenario) -> usize {
+    s.road
+        .lanes
+        .iter()
+        .filter(|l| l.id.starts_with('f') && l.id[1..].parse::<u32>().is_ok())
+        .count()
+}
+
 fn scenes(file: &ScenarioFile, n: u64) -> Vec<crate::Scenario> {
     (0..n).map(|e| file.resolve(crate::Draw::Episode { seed: 3, episode: e }).unwrap()).collect()
 }
@@ -104,13 +114,6 @@ fn every_other_documented_distribution_comes_out() {
     let f = file("", 900);
     let all = scenes(&f, 900);
     let lane = |s: &crate::Scenario, id: &str| s.road.lanes.iter().find(|l| l.id == id).cloned();
-    let side = |s: &crate::Scenario| {
-        s.road
-            .lanes
-            .iter()
-            .filter(|l| l.id.starts_with('f') && l.id[1..].parse::<u32>().is_ok())
-            .count()
-    };
     let ego = |s: &crate::Scenario| s.ego.drive().unwrap().clone();
     let ego_lane = |s: &crate::Scenario| ego(s).route[0][1..].parse::<usize>().unwrap();
     let cut_from = |s: &crate::Scenario| {
@@ -194,7 +197,8 @@ fn every_other_documented_distribution_comes_out() {
     // slowdown 50%, slowing to [0.2, 0.6] of the ego's speed; a van double-parked in f0 15%
     // where the ego is not in f0 and no cut-in comes from it.
     let open: Vec<&crate::Scenario> = all.iter().filter(|s| !junction(s)).collect();
-    let multi: Vec<&crate::Scenario> = open.iter().copied().filter(|s| side(s) >= 2).collect();
+    let multi: Vec<&crate::Scenario> =
+        open.iter().copied().filter(|s| side_lanes(s) >= 2).collect();
     share(&multi, &|s| cut_from(s).is_some(), 0.4);
     let calm: Vec<&crate::Scenario> =
         open.iter().copied().filter(|s| cut_from(s).is_none()).collect();
@@ -228,12 +232,14 @@ fn every_other_documented_distribution_comes_out() {
         .iter()
         .flat_map(|s| {
             let (v, own) = (ego(s).speed, ego(s).route[0].clone());
-            (0..side(s)).map(|i| format!("f{i}")).filter(move |l| *l != own).filter_map(move |l| {
-                s.objects.iter().find_map(|o| match &o.behaviour {
-                    crate::Behaviour::Follow(d) if d.route[0] == l => Some(d.speed - v),
-                    _ => None,
-                })
-            })
+            (0..side_lanes(s)).map(|i| format!("f{i}")).filter(move |l| *l != own).filter_map(
+                move |l| {
+                    s.objects.iter().find_map(|o| match &o.behaviour {
+                        crate::Behaviour::Follow(d) if d.route[0] == l => Some(d.speed - v),
+                        _ => None,
+                    })
+                },
+            )
         })
         .collect();
     assert!(uniform(&spread, [-4.0, 4.0]));
@@ -351,13 +357,7 @@ fn the_ego_turns_at_the_rates_asked_for_at_the_speed_its_limit_allows() {
         if drive.route.len() == 1 {
             continue;
         }
-        // The ego's side's lanes are f0, f1, ... (f0 outermost).
-        let side = s
-            .road
-            .lanes
-            .iter()
-            .filter(|l| l.id[1..].parse::<u32>().is_ok_and(|_| l.id.starts_with('f')));
-        let innermost = side.count() - 1;
+        let innermost = side_lanes(s) - 1;
         let left = drive.route[1] == "turn-l";
         let (lane, arc, exit, radii, angle) = if left {
             (format!("f{innermost}"), "turn-l", "exit-l", 12.0..=18.0, std::f64::consts::FRAC_PI_2)
