@@ -118,9 +118,13 @@ fn a_closed_loop_recording_shows_the_planners_intent() {
     let ids: Vec<&str> =
         report["first_scene"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
     assert!(ids.contains(&"ego/intent"), "{ids:?}");
-    // outcomes.json beside it names the rear-end collision.
+    // outcomes.json beside it names the phantom braking, and scores the drive: braking at
+    // 8 m/s^2 is beyond nuPlan's comfort bound.
     let outcomes: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.join("o/outcomes.json")).unwrap()).unwrap();
     assert_eq!(outcomes["format"], "egolab.outcomes/1");
-    assert_eq!(outcomes["episodes"][0]["collisions"][0]["with"], "follower", "{outcomes}");
+    let episode = &outcomes["episodes"][0];
+    assert_eq!(episode["hard_braking"][0]["phantom"], true, "{outcomes}");
+    assert_eq!(episode["scores"]["comfortable"], 0.0, "{outcomes}");
+    assert!(episode["tracking"]["mota"].as_f64().is_some(), "{outcomes}");
 }

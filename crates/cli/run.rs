@@ -234,27 +234,31 @@ fn render(scenario: &Path, frames_path: &Path, out: &RunOutput) -> String {
         let _ = writeln!(s, "## Closed-loop outcomes\n");
         let _ = writeln!(
             s,
-            "The ego's planner drove on what it perceived. Per episode: its collisions, its \
-             hard-braking events (and how many had no true obstacle ahead), the least time to \
-             collision and distance to any true outline, the metres it made along its route \
-             and its largest jerk (also in `outcomes.json`).\n"
+            "The ego's planner drove on what it perceived. Per episode: its collisions (and how \
+             many were its fault, by nuPlan's classes), its hard-braking events (and how many \
+             had no true obstacle ahead), the least time to collision and distance to any true \
+             outline, the metres it made along its route, its largest jerk, and nuPlan's \
+             closed-loop score of the drive (docs/scenario-format.md, \"Closed loop\"; every \
+             part of it in `outcomes.json`).\n"
         );
         let _ = writeln!(
             s,
-            "| episode | collisions | hard braking | phantom | min TTC (s) | min distance (m) | progress (m) | max jerk (m/s^3) |\n|---:|---:|---:|---:|---:|---:|---:|---:|"
+            "| episode | collisions | at fault | hard braking | phantom | min TTC (s) | min distance (m) | progress (m) | max jerk (m/s^3) | score |\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
         );
         let opt = |v: Option<f64>| v.map_or_else(|| "-".to_owned(), |v| format!("{v:.2}"));
         for (episode, o) in out.outcomes.iter().enumerate() {
             let _ = writeln!(
                 s,
-                "| {episode} | {} | {} | {} | {} | {} | {:.1} | {:.1} |",
+                "| {episode} | {} | {} | {} | {} | {} | {} | {:.1} | {:.1} | {:.3} |",
                 o.collisions.len(),
+                o.collisions.iter().filter(|c| c.kind.at_fault()).count(),
                 o.hard_braking.len(),
                 o.phantom_braking(),
                 opt(o.min_ttc),
                 opt(o.min_distance),
                 o.progress,
-                o.max_jerk
+                o.max_jerk,
+                o.scores.score
             );
         }
         s.push('\n');
@@ -276,8 +280,10 @@ fn outcomes_json(out: &RunOutput) -> serde_json::Value {
             "episode": episode,
             "collisions": o.collisions.iter().map(|c| json!({
                 "t": c.t,
-                "with": out.actor_ids[c.other],
+                "with": out.actor_ids[episode][c.other],
                 "relative_speed": c.relative_speed,
+                "kind": format!("{:?}", c.kind),
+                "at_fault": c.kind.at_fault(),
             })).collect::<Vec<_>>(),
             "hard_braking": o.hard_braking.iter().map(|h| json!({
                 "t": h.t, "peak_decel": h.peak, "phantom": h.phantom,
@@ -286,6 +292,22 @@ fn outcomes_json(out: &RunOutput) -> serde_json::Value {
             "min_distance": o.min_distance,
             "progress": o.progress,
             "max_jerk": o.max_jerk,
+            "scores": {
+                "no_at_fault_collisions": o.scores.no_at_fault_collisions,
+                "drivable_area": o.scores.drivable_area,
+                "driving_direction": o.scores.driving_direction,
+                "making_progress": o.scores.making_progress,
+                "progress_ratio": o.scores.progress_ratio,
+                "ttc_within_bound": o.scores.ttc_within_bound,
+                "speed_limit": o.scores.speed_limit,
+                "comfortable": o.scores.comfortable,
+                "score": o.scores.score,
+            },
+            "goal_reached": o.goal_reached,
+            "tracking": o.tracking.map(|q| json!({
+                "mota": q.mota(), "motp": q.motp(), "false_track_rate": q.false_track_rate(),
+                "id_switches": q.id_switches,
+            })),
         })).collect::<Vec<_>>(),
     })
 }

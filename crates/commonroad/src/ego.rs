@@ -94,11 +94,24 @@ pub(crate) fn planned_drive<'l>(
         speeds.sort_by(f64::total_cmp);
         speeds.get(speeds.len() / 2).copied().unwrap_or(10.0)
     });
+    // Its top speed: the recorded traffic's 85th-percentile speed while moving (above 1 m/s),
+    // the usual basis of a speed limit (MUTCD 2009, section 2B.13); at least its own. A
+    // planning problem starting at rest would otherwise never move: its drive's speed is its
+    // initial one.
+    let mut moving: Vec<f64> = obstacles
+        .iter()
+        .flat_map(|o| std::iter::once(&o.initial_state).chain(&o.trajectory))
+        .filter_map(|state| state.velocity)
+        .filter(|&v| v > 1.0)
+        .collect();
+    moving.sort_by(f64::total_cmp);
+    let p85 = moving.get((0.85 * moving.len() as f64) as usize).copied().unwrap_or(speed);
     Ok((
         entries([
             ("route", Value::Array(route.iter().map(|l| Lane::name(l.id)).collect())),
             ("s", Value::Float(s)),
             ("speed", Value::Float(speed)),
+            ("speed_limit", Value::Float(p85.max(speed))),
         ]),
         route.last().expect("a route has a lane"),
     ))
@@ -149,7 +162,8 @@ pub(crate) fn planned(
         .ok_or("the file has no planning problem: name an ego obstacle")?;
     let (mut drive, end_lane) = planned_drive(lanes, &pp.initial_state, obstacles)
         .map_err(|m| format!("planning problem {}: {m}", pp.id))?;
-    let speed = drive.get("speed").and_then(Value::as_float).unwrap_or(0.0);
+    // Long enough for the planner at its top speed throughout.
+    let speed = drive.get("speed_limit").and_then(Value::as_float).unwrap_or(0.0);
     let run = seconds(last_step - pp.initial_state.time_step, cr.time_step_size) + RUN_OFF_S;
     let (extension_id, extension) = end_lane.extension(speed * run);
     if let Some(Value::Array(route)) = drive.get_mut("route") {
@@ -166,5 +180,62 @@ pub(crate) fn planned(
     let mut ego = Table::new();
     ego.insert("vehicle".into(), table([("type", Value::String("sedan".into()))]));
     ego.insert("drive".into(), Value::Table(drive));
+    let states = goal_states(pp, lanes, cr.time_step_size);
+    if !states.is_empty() {
+        ego.insert("goal".into(), table([("states", Value::Array(states))]));
+    }
     Ok(Driver { start: pp.initial_state.time_step, end: last_step, table: ego, id: None })
+}
+
+/// The planning problem's goal states as the scenario's `ego.goal.states`: times from its
+/// initial state's, lanelets as the lanes they became. A state whose lanelets are none of
+/// the road's cannot be reached and is left out.
+fn goal_states(pp: &crate::PlanningProblem, lanes: &[Lane], dt: f64) -> Vec<Value> {
+    let pair = |[lo, hi]: [f64; 2]| Value::Array(vec![Value::Float(lo), Value::Float(hi)]);
+    pp.goals
+        .iter()
+        .filter_map(|goal| {
+            let mut state = Table::new();
+            if let Some([a, b]) = goal.time {
+                let from = |step: i64| seconds(step - pp.initial_state.time_step, dt);
+                state.insert("time".into(), pair([from(a), from(b)]));
+            }
+            match &goal.area {
+                Some(crate::GoalArea::Lanelets(ids)) => {
+                    let known: Vec<Value> = ids
+                        .iter()
+                        .filter(|id| lanes.iter().any(|l| l.id == **id))
+                        .map(|&id| Lane::name(id))
+                        .collect();
+                    if known.is_empty() {
+                        return None;
+                    }
+                    state.insert("lanes".into(), Value::Array(known));
+                }
+                Some(crate::GoalArea::Rectangles(rectangles)) => {
+                    let rectangles = rectangles
+                        .iter()
+                        .map(|r| {
+                            table([
+                                ("x", Value::Float(r.centre.x)),
+                                ("y", Value::Float(r.centre.y)),
+                                ("length", Value::Float(r.length)),
+                                ("width", Value::Float(r.width)),
+                                ("heading", Value::Float(r.orientation)),
+                            ])
+                        })
+                        .collect();
+                    state.insert("rectangles".into(), Value::Array(rectangles));
+                }
+                None => {}
+            }
+            if let Some(speed) = goal.velocity {
+                state.insert("speed".into(), pair(speed));
+            }
+            if let Some(heading) = goal.orientation {
+                state.insert("heading".into(), pair(heading));
+            }
+            Some(Value::Table(state))
+        })
+        .collect()
 }

@@ -15,7 +15,7 @@ pub struct Settings {
 
 /// Scenario fields a settings file may set (`road` and `objects` come from the CommonRoad
 /// file).
-const SETTABLE: [&str; 12] = [
+const SETTABLE: [&str; 13] = [
     "name",
     "description",
     "seed",
@@ -27,6 +27,7 @@ const SETTABLE: [&str; 12] = [
     "lidar",
     "ground_truth",
     "ego",
+    "traffic",
     "expect",
 ];
 
@@ -76,9 +77,31 @@ impl Settings {
                     }
                 });
             }
+            // The recorded road users replay their recordings, or react (closed loop): the
+            // scenario's `traffic.kind`, "scripted" or "reactive".
+            if let Some(traffic) = cr.remove("traffic") {
+                let kind = match &traffic {
+                    Value::String(s) if s == "replay" => "scripted",
+                    Value::String(s) if s == "reactive" => "reactive",
+                    other => {
+                        return Err(at(
+                            "commonroad.traffic",
+                            format!("expected \"replay\" or \"reactive\", found {other}"),
+                        ));
+                    }
+                };
+                let mut set = Table::new();
+                set.insert("kind".into(), Value::String(kind.into()));
+                let mut over = Table::new();
+                over.insert("traffic".into(), Value::Table(set));
+                merge(&mut table, over);
+            }
             if let Some(key) = cr.keys().next() {
                 let field = format!("commonroad.{key}");
-                return Err(at(&field, "unknown field: [commonroad] has `ego` only".into()));
+                return Err(at(
+                    &field,
+                    "unknown field: [commonroad] has `ego` and `traffic` only".into(),
+                ));
             }
         }
         for key in table.keys() {

@@ -14,6 +14,10 @@ pub struct Ego {
     pub motion: EgoMotion,
     /// Its planner, in closed loop.
     pub planner: crate::closed_loop::Planner,
+    /// Its tracker, between perception and the planner, in closed loop.
+    pub tracker: crate::closed_loop::Tracker,
+    /// Where it is to get, in closed loop (a CommonRoad planning problem's goal).
+    pub goal: Option<crate::closed_loop::Goal>,
 }
 
 /// How the ego moves.
@@ -62,6 +66,12 @@ struct EgoFields {
     /// Its planner, in closed loop.
     #[serde(default)]
     planner: crate::closed_loop::Planner,
+    /// Its tracker, between perception and the planner, in closed loop.
+    #[serde(default)]
+    tracker: crate::closed_loop::Tracker,
+    /// Where it is to get, in closed loop (a CommonRoad planning problem's goal): the
+    /// outcomes say whether it got there.
+    goal: Option<crate::closed_loop::Goal>,
 }
 
 impl TryFrom<EgoFields> for Ego {
@@ -77,7 +87,13 @@ impl TryFrom<EgoFields> for Ego {
                             (poses to replay)");
             }
         };
-        Ok(Ego { vehicle: fields.vehicle, motion, planner: fields.planner })
+        Ok(Ego {
+            vehicle: fields.vehicle,
+            motion,
+            planner: fields.planner,
+            tracker: fields.tracker,
+            goal: fields.goal,
+        })
     }
 }
 

@@ -47,7 +47,10 @@ pub use actor::{
     Behaviour, Drive, Ego, EgoMotion, LaneChange, Limits, Object, Parked, SpeedChange, Stop,
     StopAndGo, Trajectory, Vehicle, VehicleKind,
 };
-pub use closed_loop::{FollowsEgo, Idm, Mode, Planner};
+pub use closed_loop::{
+    FollowsEgo, Goal, GoalRectangle, GoalState, Idm, Mode, Planner, Prediction, PredictionModel,
+    Tracker, TrackerKind, Traffic, TrafficKind,
+};
 pub use draw::Draw;
 pub use error::{FieldProblem, FieldProblems, Location, Problem, ScenarioError};
 pub use expect::{

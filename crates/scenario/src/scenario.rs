@@ -24,6 +24,10 @@ pub struct Scenario {
     /// perceives); default open loop.
     #[serde(default)]
     pub mode: crate::closed_loop::Mode,
+    /// How the other road users drive in closed loop: as scripted (the default) or reacting
+    /// to what is ahead of them.
+    #[serde(default)]
+    pub traffic: crate::closed_loop::Traffic,
     /// With perfect perception, the ego's planner neither collides nor brakes for nothing here
     /// (scripted traffic that would hit even a perfect driver is not marked); default false.
     #[serde(default)]

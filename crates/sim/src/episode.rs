@@ -1,29 +1,21 @@
 //! One episode: the scenario's road users built and planned, then the world stepped from
 //! t = 0 with a fixed step, every pose and contact recorded.
 
-use crate::closed_loop::{self as cl, EgoPlanner, Intent, Perceive};
+use crate::actor::Actor;
+use crate::closed_loop::track::{self, TrackingQuality};
+use crate::closed_loop::{self as cl, ClosedLoop, ClosedLoopRun, EgoPlanner, Perceive};
 use crate::lidar::{LidarModel, Vertical};
-use crate::motion::{self, Follow, Motion};
+use crate::motion::{self, Follow, Motion, Reactive};
 use crate::outline::Outline;
 use crate::record::Record;
 use crate::road::RoadMap;
 use crate::world::World;
 use egolab_geom::{Pose2, Vec2};
 use egolab_scenario::{
-    Behaviour, EgoMotion, Limits, Mode, Planner, Scenario, Vehicle, draw, whole_multiple,
+    Behaviour, EgoMotion, Mode, Scenario, TrackerKind, TrafficKind, Vehicle, draw, whole_multiple,
 };
 use egolab_scenario::{FieldProblem, FieldProblems};
-
-/// A road user: its body and its planned motion.
-#[derive(Clone, Debug)]
-pub struct Actor {
-    /// `ego`, or the object's id.
-    pub id: String,
-    /// Its body.
-    pub outline: Outline,
-    /// How it moves.
-    pub motion: Motion,
-}
+use std::collections::BTreeMap;
 
 /// An episode ready to run: users planned, times fixed.
 #[derive(Clone, Debug)]
@@ -42,33 +34,6 @@ pub struct Episode {
     pub noise_stream: (u64, u64),
     /// In closed loop, how the ego and the ego's followers drive.
     pub closed_loop: Option<ClosedLoop>,
-}
-
-/// What a closed-loop episode needs beyond the planned motions.
-#[derive(Clone, Debug)]
-pub struct ClosedLoop {
-    /// The ego's planner.
-    pub planner: Planner,
-    /// Steps between perception frames; the planner perceives to the run's last step (it
-    /// drives on past the frames that are scored).
-    pub perception_every: u64,
-    /// The ego's top speed, m/s.
-    pub ego_top_speed: f64,
-    /// The ego's drive's limits.
-    pub ego_limits: Limits,
-    /// Followers of the ego.
-    pub followers: Vec<cl::Follower>,
-}
-
-/// A closed-loop run: the record, the planner's decisions, and the motions as they came out.
-#[derive(Clone, Debug)]
-pub struct ClosedLoopRun {
-    /// As [`Episode::run`]'s.
-    pub record: Record,
-    /// One per perception frame.
-    pub intents: Vec<Intent>,
-    /// The ego's speed plan as the planner built it.
-    pub ego: Follow,
 }
 
 impl Episode {
@@ -133,7 +98,7 @@ impl Episode {
             }
         }
         let closed_loop = if closed {
-            match closed_loop(scenario, &actors) {
+            match closed_loop(scenario, &actors, &road, horizon) {
                 Ok(config) => Some(config),
                 Err(problem) => {
                     problems.push(problem);
@@ -175,8 +140,46 @@ impl Episode {
             period,
         );
         let mut intents = Vec::new();
+        let mut tracking = cl::Tracking::new(&config.tracker);
+        // Tracks are predicted within the lookahead plus what 20 m/s (urban top speeds)
+        // covers in the prediction's horizon: beyond, none can meet the ego's path in time.
+        let prediction_reach = config.planner.lookahead + 20.0 * config.tracker.prediction.horizon;
+        let (mut quality, mut last_match) = (TrackingQuality::default(), BTreeMap::new());
+        let centres: Vec<Vec2> = self.actors.iter().map(|a| a.outline.polygon.centroid()).collect();
+        // Reactive traffic: every moving road user but the ego and its followers.
+        let reactive: Vec<usize> = match config.traffic.kind {
+            TrafficKind::Scripted => Vec::new(),
+            TrafficKind::Reactive => (1..actors.len())
+                .filter(|&user| {
+                    !config.followers.iter().any(|f| f.user == user)
+                        && !matches!(actors[user].motion, Motion::Parked(_))
+                })
+                .collect(),
+        };
+        for &user in &reactive {
+            let script = Reactive::new(&actors[user].motion, self.dt, self.steps);
+            actors[user].motion = Motion::Reactive(script);
+        }
+        let bodies: Vec<cl::Body> = self
+            .actors
+            .iter()
+            .map(|a| {
+                let (length, width) = a.outline.tight_size();
+                cl::Body { half_length: length / 2.0, half_width: width / 2.0 }
+            })
+            .collect();
+        let driver = config.traffic.driver;
+        let driver_steps = (driver.reaction / self.dt).round().max(1.0) as u64;
         let record = self.simulate(&mut actors, |step, record, actors| {
             let t = step as f64 * self.dt;
+            if step % driver_steps == 0 {
+                let then = step.saturating_sub(driver_steps) as usize;
+                for &user in &reactive {
+                    if let Motion::Reactive(motion) = &mut actors[user].motion {
+                        cl::replan_reactive(motion, user, (t, then), record, &bodies, &driver);
+                    }
+                }
+            }
             for follower in &config.followers {
                 let reaction_steps = (follower.follows.reaction / self.dt).round().max(1.0) as u64;
                 if step % reaction_steps != 0 {
@@ -204,16 +207,30 @@ impl Episode {
             }
             if step % config.perception_every == 0 {
                 let perceived = perceive.perceive(step, record);
+                let poses = &record.poses[step as usize];
+                let ego_at = poses[0].map_or(Vec2::ZERO, |pose| pose.position);
+                let obstacles =
+                    tracking.obstacles(t, &perceived, &self.road, (ego_at, prediction_reach));
+                if config.tracker.kind == TrackerKind::Kalman {
+                    let users = (1..poses.len())
+                        .filter_map(|user| Some((user, poses[user]?.to_world(centres[user]))))
+                        .collect();
+                    let truth = track::TruthFrame { ego: ego_at, users };
+                    let tracks = tracking.confirmed();
+                    let radius = config.planner.lookahead;
+                    track::score_frame(&mut quality, &mut last_match, &truth, &tracks, radius);
+                }
                 let Motion::Follow(ego) = &mut actors[0].motion else {
                     unreachable!("the ego follows")
                 };
-                intents.push(planner.decide(t, ego, &perceived));
+                intents.push(planner.decide(t, ego, &obstacles));
             }
         });
         let Motion::Follow(ego) = actors.swap_remove(0).motion else {
             unreachable!("the ego follows")
         };
-        Some(ClosedLoopRun { record, intents, ego })
+        let tracking = (config.tracker.kind == TrackerKind::Kalman).then_some(quality);
+        Some(ClosedLoopRun { record, intents, ego, tracking })
     }
 
     /// Step the world from t = 0 to the end, recording poses and contacts (open loop: every
@@ -328,7 +345,12 @@ fn lidar(scenario: &Scenario, steps: u64) -> LidarModel {
 
 /// What a closed-loop episode of `scenario` needs beyond its `actors`' planned motions: the
 /// ego's planner and drive limits, the perception period, and the followers of the ego.
-fn closed_loop(scenario: &Scenario, actors: &[Actor]) -> Result<ClosedLoop, FieldProblem> {
+fn closed_loop(
+    scenario: &Scenario,
+    actors: &[Actor],
+    road: &RoadMap,
+    horizon: f64,
+) -> Result<ClosedLoop, FieldProblem> {
     let timing = &scenario.timing;
     let drive = scenario
         .ego
@@ -353,6 +375,8 @@ fn closed_loop(scenario: &Scenario, actors: &[Actor]) -> Result<ClosedLoop, Fiel
         .collect();
     Ok(ClosedLoop {
         planner: scenario.ego.planner,
+        tracker: scenario.ego.tracker,
+        traffic: scenario.traffic,
         // The reader checked that a perception period is a whole number of steps.
         perception_every: whole_multiple(1.0 / timing.perception_rate, timing.dt)
             .unwrap_or(1)
@@ -360,6 +384,15 @@ fn closed_loop(scenario: &Scenario, actors: &[Actor]) -> Result<ClosedLoop, Fiel
         ego_top_speed: drive.top_speed(),
         ego_limits: drive.limits,
         followers,
+        goal: scenario.ego.goal.clone(),
+        // The scripted ego: its drive as written, speed changes and stops kept (open loop
+        // would drive it so); no expert when that drive cannot be planned.
+        expert_progress: Follow::new(road, drive, &actors[0].outline, horizon, "ego.drive")
+            .ok()
+            .map(|expert| {
+                let end = expert.centre_s(horizon).min(expert.route_length());
+                end - expert.centre_s(0.0)
+            }),
     })
 }
 

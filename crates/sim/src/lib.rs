@@ -33,6 +33,7 @@
 //! ```
 #![warn(missing_docs)]
 
+mod actor;
 pub mod closed_loop;
 mod episode;
 pub mod lidar;
@@ -42,5 +43,7 @@ mod record;
 pub mod road;
 pub mod world;
 
-pub use episode::{Actor, ClosedLoop, ClosedLoopRun, Episode};
+pub use actor::Actor;
+pub use closed_loop::{ClosedLoop, ClosedLoopRun};
+pub use episode::Episode;
 pub use record::Record;

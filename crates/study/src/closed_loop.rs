@@ -11,10 +11,9 @@
 
 use crate::error::RunError;
 use crate::frames::{Labeller, Labels, perceive_frame};
-use egolab_geom::Vec2;
 use egolab_metrics::DetectionShape;
 use egolab_perception::{Counts, Tracks};
-use egolab_scenario::{Draw, Mode, PerceptionModel, Scenario, ScenarioFile};
+use egolab_scenario::{Draw, Mode, PerceptionModel, Scenario, ScenarioFile, TrackerKind};
 use egolab_sim::closed_loop::{Outcomes, Perceive, Perceived, TrueOutlines, outcomes};
 use egolab_sim::{ClosedLoopRun, Episode, Record};
 use rayon::prelude::*;
@@ -75,11 +74,12 @@ pub fn run_closed_loop(scenario: &Scenario, episode: &Episode) -> Option<ClosedL
 }
 
 /// The reference of a closed-loop study: every episode of `file` (its seed; `episodes`, or
-/// its own count) in closed loop with perfect perception, whatever the file's mode and model.
-/// Outcomes in episode order.
+/// its own count) in closed loop with perfect perception, whatever the file's mode and model,
+/// through the file's tracker or, given `tracker`, that kind. Outcomes in episode order.
 pub fn perfect_perception_outcomes(
     file: &ScenarioFile,
     episodes: Option<u64>,
+    tracker: Option<TrackerKind>,
 ) -> Result<Vec<Outcomes>, RunError> {
     let seed = file.seed();
     (0..episodes.unwrap_or(file.episodes()))
@@ -87,6 +87,9 @@ pub fn perfect_perception_outcomes(
         .map(|episode_idx| {
             let mut scenario = file.resolve(Draw::Episode { seed, episode: episode_idx })?;
             scenario.perception.model = PerceptionModel::GroundTruth;
+            if let Some(kind) = tracker {
+                scenario.ego.tracker.kind = kind;
+            }
             closed_loop_outcomes(file, scenario, seed, episode_idx)
         })
         .collect()
@@ -103,13 +106,11 @@ pub(crate) fn closed_loop_outcomes(
     scenario.mode = Mode::ClosedLoop;
     let episode = crate::plan::episode_of(file, &scenario, seed, episode_idx)?;
     let run = run_closed_loop(&scenario, &episode).expect("the mode is closed loop");
-    Ok(episode_outcomes(&scenario, &episode, &run))
+    Ok(episode_outcomes(&episode, &run))
 }
 
 /// The outcomes of a closed-loop `run` of `episode`.
-pub fn episode_outcomes(scenario: &Scenario, episode: &Episode, run: &ClosedLoopRun) -> Outcomes {
-    let (length, width) = episode.actors[0].outline.tight_size();
-    let outlines: Vec<&[Vec2]> =
-        episode.actors.iter().map(|a| a.outline.polygon.vertices()).collect();
-    outcomes(&run.record, &outlines, &run.ego, width, length / 2.0, &scenario.ego.planner)
+pub fn episode_outcomes(episode: &Episode, run: &ClosedLoopRun) -> Outcomes {
+    let config = episode.closed_loop.as_ref().expect("a closed-loop run's episode is closed loop");
+    outcomes(&episode.actors, &episode.road, config, run)
 }

@@ -61,8 +61,9 @@ pub struct RunOutput {
     pub perception: Counts,
     /// In closed loop, each episode's outcomes, in episode order (empty in open loop).
     pub outcomes: Vec<Outcomes>,
-    /// The road users' ids, ego first (what an outcome's user index names).
-    pub actor_ids: Vec<String>,
+    /// Each episode's road users' ids, ego first (what an outcome's user index names; a
+    /// generated scene's are its own), in episode order.
+    pub actor_ids: Vec<Vec<String>>,
     /// Where the detector preset was read ([`egolab_scenario::Preset::origin`]: its file, or `built-in preset
     /// NAME`); `None` when perception is the ground truth.
     pub preset: Option<String>,
@@ -90,11 +91,9 @@ pub fn run(file: &ScenarioFile, options: RunOptions<'_>) -> Result<RunOutput, Ru
     let mut recording = None;
     let mut perception = Counts::default();
     let mut all_outcomes = Vec::new();
-    let actor_ids = match plan(file, seed, 0) {
-        Ok((_, episode)) => episode.actors.iter().map(|a| a.id.clone()).collect(),
-        Err(_) => Vec::new(),
-    };
+    let mut actor_ids = Vec::with_capacity(simulated.len());
     for run in simulated {
+        actor_ids.push(run.actor_ids);
         perception += run.counts;
         all_outcomes.extend(run.outcome);
         recording = recording.or(run.recording);
@@ -134,6 +133,7 @@ struct EpisodeRun {
     recording: Option<Vec<u8>>,
     counts: Counts,
     outcome: Option<Outcomes>,
+    actor_ids: Vec<String>,
 }
 
 /// Episode `episode_idx` of `file` (named `name`) planned, stepped (in closed loop, driven on
@@ -156,7 +156,7 @@ fn one_episode(
     let (record, outcome, intents) = match crate::closed_loop::run_closed_loop(&scenario, &episode)
     {
         Some(run) => {
-            let found = crate::closed_loop::episode_outcomes(&scenario, &episode, &run);
+            let found = crate::closed_loop::episode_outcomes(&episode, &run);
             (run.record, Some(found), run.intents)
         }
         None => (episode.run(), None, Vec::new()),
@@ -185,5 +185,6 @@ fn one_episode(
             between: (episode.actors[contact.a].id.clone(), episode.actors[contact.b].id.clone()),
         })
         .collect();
-    Ok(EpisodeRun { frames, collisions, recording, counts, outcome })
+    let actor_ids = episode.actors.iter().map(|a| a.id.clone()).collect();
+    Ok(EpisodeRun { frames, collisions, recording, counts, outcome, actor_ids })
 }

@@ -352,7 +352,11 @@ impl Generate {
 }
 
 /// The file's `[generate]` table, if it has one, read and checked, every problem located in
-/// `source`. A file with one must not also give `road`, `ego` or `objects`.
+/// `source`. A file with one must not also give `road` or `objects`, nor an `[ego]` with more
+/// than [`EGO_KEPT`].
+/// What of `[ego]` a generated file may give: the drawn ego's planner and tracker.
+pub const EGO_KEPT: [&str; 2] = ["planner", "tracker"];
+
 pub(crate) fn read(source: &Source) -> Result<Option<Generate>, ScenarioError> {
     #[derive(Deserialize)]
     struct File {
@@ -375,15 +379,26 @@ pub(crate) fn read(source: &Source) -> Result<Option<Generate>, ScenarioError> {
     })?;
     let Some(generate) = file.generate else { return Ok(None) };
     let mut problems = generate.problems();
-    for (name, given) in [
-        ("road", file.road.is_some()),
-        ("ego", file.ego.is_some()),
-        ("objects", file.objects.is_some()),
-    ] {
+    for (name, given) in [("road", file.road.is_some()), ("objects", file.objects.is_some())] {
         if given {
             problems.push(FieldProblem::new(
                 name,
                 format!("a file with [generate] draws its {name} per episode; remove `{name}`"),
+            ));
+        }
+    }
+    // The ego's vehicle and drive are drawn; how it plans and tracks is the file's to set.
+    if let Some(ego) = &file.ego {
+        let drawn = ego
+            .as_table()
+            .into_iter()
+            .flat_map(|t| t.keys())
+            .filter(|key| !EGO_KEPT.contains(&key.as_str()));
+        for key in drawn {
+            problems.push(FieldProblem::new(
+                format!("ego.{key}"),
+                "a file with [generate] draws its ego's vehicle and drive per episode; its [ego] \
+                 may give only `planner` and `tracker`",
             ));
         }
     }
@@ -405,9 +420,24 @@ pub(crate) fn scene_source(
     let mut table: toml::Table =
         source.text().parse().expect("a file whose [generate] was read parses");
     table.remove("generate");
-    let mut text = toml::to_string(&table).expect("a parsed TOML table serialises");
-    text.push('\n');
-    text.push_str(&scene::scene(generate, seed, episode));
+    let scene = scene::scene(generate, seed, episode);
+    let text = match table.remove("ego") {
+        // The file's `planner` and `tracker` join the drawn ego.
+        Some(toml::Value::Table(kept)) => {
+            let mut scene: toml::Table = scene.parse().expect("a generated scene parses");
+            if let Some(toml::Value::Table(ego)) = scene.get_mut("ego") {
+                ego.extend(kept);
+            }
+            table.extend(scene);
+            toml::to_string(&table).expect("a parsed TOML table serialises")
+        }
+        _ => {
+            let mut text = toml::to_string(&table).expect("a parsed TOML table serialises");
+            text.push('\n');
+            text.push_str(&scene);
+            text
+        }
+    };
     Source::new(
         format!("{} (scene generated for seed {seed}, episode {episode})", source.name()),
         text,

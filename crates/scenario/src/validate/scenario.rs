@@ -49,6 +49,26 @@ pub(crate) fn validate(scenario: &Scenario) -> Vec<FieldProblem> {
         }
     }
     planner(&mut check, "ego.planner", &scenario.ego.planner);
+    tracker(&mut check, "ego.tracker", &scenario.ego.tracker);
+    for (k, state) in scenario.ego.goal.iter().flat_map(|g| g.states.iter()).enumerate() {
+        let at = format!("ego.goal.states[{k}]");
+        for (i, lane) in state.lanes.iter().enumerate() {
+            if !scenario.road.lanes.iter().any(|l| &l.id == lane) {
+                check.fail(format!("{at}.lanes[{i}]"), format!("no lane {lane:?}"));
+            }
+        }
+        for (name, interval) in
+            [("time", state.time), ("speed", state.speed), ("heading", state.heading)]
+        {
+            if interval.is_some_and(|[lo, hi]| lo.partial_cmp(&hi).is_none_or(|o| o.is_gt())) {
+                check.fail(format!("{at}.{name}"), "expected [low, high] with low <= high");
+            }
+        }
+    }
+    let driver = &scenario.traffic.driver;
+    idm(&mut check, "traffic.driver.idm", &driver.idm);
+    check.positive("traffic.driver.reaction", driver.reaction);
+    check.positive("traffic.driver.max_decel", driver.max_decel);
     let mut ids = BTreeSet::new();
     for (idx, object) in scenario.objects.iter().enumerate() {
         let at = format!("objects[{idx}]");
@@ -99,6 +119,23 @@ fn planner(check: &mut Check, at: &str, planner: &crate::Planner) {
     check.positive(&format!("{at}.emergency_decel"), planner.emergency_decel);
     check.positive(&format!("{at}.emergency_jerk"), planner.emergency_jerk);
     check.positive(&format!("{at}.hard_braking"), planner.hard_braking);
+}
+
+fn tracker(check: &mut Check, at: &str, tracker: &crate::Tracker) {
+    check.positive(&format!("{at}.acceleration_sd"), tracker.acceleration_sd);
+    check.positive(&format!("{at}.position_sd"), tracker.position_sd);
+    check.positive(&format!("{at}.gate"), tracker.gate);
+    check.non_negative(&format!("{at}.confirm"), tracker.confirm);
+    check.non_negative(&format!("{at}.coast"), tracker.coast);
+    if !(tracker.shape_weight > 0.0 && tracker.shape_weight <= 1.0) {
+        check.fail(
+            format!("{at}.shape_weight"),
+            format!("expected a weight in (0, 1], got {}", tracker.shape_weight),
+        );
+    }
+    let prediction = &tracker.prediction;
+    check.non_negative(&format!("{at}.prediction.horizon"), prediction.horizon);
+    check.positive(&format!("{at}.prediction.step"), prediction.step);
 }
 
 /// A lane's links, both ways.

@@ -2,13 +2,17 @@
 //! `follows_ego` react to the ego, and the outcomes of an episode are counted.
 //!
 //! # Choices
+//! - Perception goes through the ego's tracker (`ego.tracker`, [`track`]): the planner sees
+//!   its confirmed tracks, each with a smoothed shape, an estimated velocity and a predicted
+//!   shape every prediction step. Perfect perception goes through the same tracker. With
+//!   `kind = "none"` the planner sees the shapes as perceived, each one's velocity from the
+//!   same road user's centroid one frame earlier (0 for one seen first or a false positive),
+//!   the planner before there was a tracker.
 //! - The planner is longitudinal: it keeps its route's lane and sets its speed. Each
-//!   perception frame it finds the nearest perceived shape in its swept path (the band of the
+//!   perception frame it finds the nearest obstacle in its swept path (the band of the
 //!   ego's width plus `path_margin` each side along its route, up to `lookahead` ahead of its
-//!   front), estimates that shape's speed along the route from the same object's centroid one
-//!   frame earlier (0 for a shape seen for the first time or not associated, a false
-//!   positive: perceived velocities carry the perception error), and commands the
-//!   intelligent driver model's acceleration over one perception period; below
+//!   front), now or where a prediction meets the ego, takes its speed along the route, and
+//!   commands the intelligent driver model's acceleration over one perception period; below
 //!   `emergency_ttc` it brakes at `emergency_decel`. Every command becomes a Ruckig velocity
 //!   piece, `latency` seconds after the frame it answers.
 //! - A follower of the ego sees the ego's true position and speed `reaction` seconds late
@@ -19,13 +23,22 @@
 mod band;
 mod follower;
 mod idm;
+mod obstacles;
 mod outcomes;
 mod perceive;
 mod planner;
+mod run;
+mod scores;
+pub mod track;
+mod traffic;
 
 pub use band::{Band, first_in_band, project_boundary};
 pub use follower::{EgoSeen, Follower};
 pub use idm::idm_accel;
+pub use obstacles::{Obstacle, Tracking};
 pub use outcomes::{Collision, HardBraking, Outcomes, outcomes};
 pub use perceive::{Perceive, Perceived, TrueOutlines, world};
 pub use planner::{EgoPlanner, Intent};
+pub use run::{ClosedLoop, ClosedLoopRun};
+pub use scores::{CollisionKind, Scores};
+pub use traffic::{Body, replan as replan_reactive};

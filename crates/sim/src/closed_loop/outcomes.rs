@@ -3,10 +3,14 @@
 
 use super::band::{Band, first_in_band, project_boundary};
 use super::perceive::world;
-use crate::motion::Follow;
-use crate::record::Record;
+use super::run::{ClosedLoop, ClosedLoopRun};
+use super::scores::{CollisionKind, Scores, classify, scores};
+use super::track::TrackingQuality;
+use crate::actor::Actor;
+use crate::road::RoadMap;
+use egolab_geom::Pose2;
 use egolab_geom::{Vec2, distance_to_segment};
-use egolab_scenario::Planner;
+use egolab_scenario::Goal;
 
 /// A collision of the ego, from rapier's contact events.
 #[derive(Clone, Debug, PartialEq)]
@@ -17,6 +21,8 @@ pub struct Collision {
     pub other: usize,
     /// Their relative speed, m/s (from the poses one step before).
     pub relative_speed: f64,
+    /// How nuPlan would classify it (and whether it is the ego's fault).
+    pub kind: CollisionKind,
 }
 
 /// A stretch of ego deceleration beyond `planner.hard_braking`.
@@ -47,6 +53,12 @@ pub struct Outcomes {
     pub progress: f64,
     /// The largest |jerk| of the ego's speed plan, m/s^3.
     pub max_jerk: f64,
+    /// The tracker's CLEAR MOT counts (`None` without a tracker).
+    pub tracking: Option<TrackingQuality>,
+    /// The planner-benchmark scores of the drive.
+    pub scores: Scores,
+    /// Whether the ego reached its goal (`None`: it has none).
+    pub goal_reached: Option<bool>,
 }
 
 impl Outcomes {
@@ -54,6 +66,33 @@ impl Outcomes {
     pub fn phantom_braking(&self) -> usize {
         self.hard_braking.iter().filter(|h| h.phantom).count()
     }
+}
+
+/// Whether the ego at `t` (steps `dt` apart), centre `pose` and speed `v`, is in any of
+/// `goal`'s states: every part a state gives holds (a time within half a step of its
+/// interval, the centre on one of its lanes or in one of its rectangles, the speed and the
+/// heading within theirs).
+fn reached(goal: &Goal, road: &RoadMap, t: f64, pose: Pose2, v: f64, dt: f64) -> bool {
+    let within = |x: f64, [lo, hi]: [f64; 2], slack: f64| x >= lo - slack && x <= hi + slack;
+    goal.states.iter().any(|state| {
+        let on_lane = state.lanes.iter().any(|id| {
+            road.lane(id)
+                .zip(road.width(id))
+                .is_some_and(|(path, width)| path.project(pose.position).distance <= width / 2.0)
+        });
+        let in_rectangle = state.rectangles.iter().any(|r| {
+            let local = Pose2::new(r.x, r.y, r.heading).to_local(pose.position);
+            local.x.abs() <= r.length / 2.0 && local.y.abs() <= r.width / 2.0
+        });
+        let anywhere = state.lanes.is_empty() && state.rectangles.is_empty();
+        let heading_ok = state.heading.is_none_or(|[lo, hi]| {
+            (pose.theta - lo).rem_euclid(std::f64::consts::TAU) <= hi - lo + 1e-9
+        });
+        state.time.is_none_or(|i| within(t, i, dt / 2.0))
+            && (anywhere || on_lane || in_rectangle)
+            && state.speed.is_none_or(|i| within(v, i, 0.0))
+            && heading_ok
+    })
 }
 
 /// The distance between two polygons' boundaries (0 when they overlap: a vertex of one
@@ -71,16 +110,19 @@ fn polygon_distance(a: &[Vec2], b: &[Vec2]) -> f64 {
     one_way(a, b).min(one_way(b, a))
 }
 
-/// The outcomes of a closed-loop run: `record` of users with `outlines` (ego first), the
-/// ego's final plan `ego`, its `width` and `front` (centre to front), and the `planner`.
+/// The outcomes of a closed-loop `run` of road users `actors` (the ego first) on `road`, set
+/// up by `config`.
 pub fn outcomes(
-    record: &Record,
-    outlines: &[&[Vec2]],
-    ego: &Follow,
-    width: f64,
-    front: f64,
-    planner: &Planner,
+    actors: &[Actor],
+    road: &RoadMap,
+    config: &ClosedLoop,
+    run: &ClosedLoopRun,
 ) -> Outcomes {
+    let planner = &config.planner;
+    let (length, width) = actors[0].outline.tight_size();
+    let front = length / 2.0;
+    let outlines: Vec<&[Vec2]> = actors.iter().map(|a| a.outline.polygon.vertices()).collect();
+    let (record, ego) = (&run.record, &run.ego);
     let dt = record.dt;
     let speed_of = |user: usize, step: usize| -> Vec2 {
         match (step.checked_sub(1).and_then(|p| record.poses[p][user]), record.poses[step][user]) {
@@ -88,14 +130,20 @@ pub fn outcomes(
             _ => Vec2::ZERO,
         }
     };
-    let collisions = record
+    let collisions: Vec<Collision> = record
         .contacts
         .iter()
         .filter(|(_, c)| c.a == 0)
-        .map(|&(step, c)| Collision {
-            t: step as f64 * dt,
-            other: c.b,
-            relative_speed: (speed_of(0, step as usize) - speed_of(c.b, step as usize)).length(),
+        .map(|&(step, c)| {
+            let mut collision = Collision {
+                t: step as f64 * dt,
+                other: c.b,
+                relative_speed: (speed_of(0, step as usize) - speed_of(c.b, step as usize))
+                    .length(),
+                kind: CollisionKind::StoppedEgo,
+            };
+            collision.kind = classify(actors, record, ego, &collision);
+            collision
         })
         .collect();
     let path = ego.route().path();
@@ -155,6 +203,7 @@ pub fn outcomes(
         }
     }
     let end = (record.poses.len() - 1) as f64 * dt;
+    let scores = scores((actors, road, config), record, ego, &collisions, min_ttc);
     Outcomes {
         collisions,
         hard_braking,
@@ -162,5 +211,14 @@ pub fn outcomes(
         min_distance,
         progress: ego.state(end).s - start_s,
         max_jerk,
+        tracking: run.tracking,
+        scores,
+        goal_reached: config.goal.as_ref().map(|goal| {
+            (0..record.poses.len()).any(|k| {
+                let t = k as f64 * dt;
+                record.poses[k][0]
+                    .is_some_and(|pose| reached(goal, road, t, pose, ego.state(t).v, dt))
+            })
+        }),
     }
 }

@@ -1,9 +1,10 @@
-//! The ego's planner: each perception frame, a nudge within the lane, the nearest perceived
-//! shape in the swept path and its speed, then the IDM's (or an emergency's) speed command.
+//! The ego's planner: each perception frame, a nudge within the lane, the nearest obstacle in
+//! the swept path (now, or where the ego would meet its prediction) and its speed, then the
+//! IDM's (or an emergency's) speed command.
 
 use super::band::{Band, clear_offset, first_in_band, project_boundary};
 use super::idm::idm_accel;
-use super::perceive::Perceived;
+use super::obstacles::Obstacle;
 use crate::motion::Follow;
 use crate::road::Projection;
 use egolab_geom::Vec2;
@@ -22,7 +23,7 @@ pub struct Intent {
     pub emergency: bool,
 }
 
-/// The ego's planner between frames: what it saw last, to estimate speeds.
+/// The ego's planner between frames.
 pub struct EgoPlanner<'a> {
     planner: &'a Planner,
     limits: Limits,
@@ -30,7 +31,6 @@ pub struct EgoPlanner<'a> {
     half_width: f64,
     front: f64,
     period: f64,
-    last: Vec<(usize, f64, f64)>,
     /// The lateral offset last commanded.
     offset: f64,
 }
@@ -53,18 +53,25 @@ impl<'a> EgoPlanner<'a> {
             half_width: width / 2.0 + planner.path_margin,
             front,
             period,
-            last: Vec::new(),
             offset: 0.0,
         }
     }
 
-    /// Decide at time `t` on `perceived`, and command `ego` `latency` later.
-    pub fn decide(&mut self, t: f64, ego: &mut Follow, perceived: &[Perceived]) -> Intent {
+    /// Decide at time `t` on `obstacles`, and command `ego` `latency` later.
+    ///
+    /// An obstacle leads when its shape is in the swept path ahead now, or when one of its
+    /// predicted shapes is, no farther ahead than the ego at its present speed would then be
+    /// plus the IDM's desired gap (`min_gap + v time_gap`): where the ego would meet it. Only
+    /// obstacles whose centre is not behind the ego's count for the prediction (a faster one
+    /// coming from behind is predicted past the ego's front). Its speed is its velocity along
+    /// the route, floored at 0.
+    pub fn decide(&mut self, t: f64, ego: &mut Follow, obstacles: &[Obstacle]) -> Intent {
         let state = ego.state(t);
-        let front_s = state.s + ego.axle_to_centre() + self.front;
+        let centre_s = state.s + ego.axle_to_centre();
+        let front_s = centre_s + self.front;
         // Each shape's boundary projected on the route once, for the nudge and the band.
         let projected: Vec<Vec<Projection>> =
-            perceived.iter().map(|p| project_boundary(ego.route().path(), &p.shape)).collect();
+            obstacles.iter().map(|o| project_boundary(ego.route().path(), &o.shape)).collect();
         // Nudge within the lane around shapes beside the path; where none fits, stay and brake.
         let offset = {
             let body = self.half_width - self.planner.path_margin;
@@ -80,28 +87,29 @@ impl<'a> EgoPlanner<'a> {
         }
         let path = ego.route().path();
         let band = Band { centre: self.offset, half_width: self.half_width };
+        let meet = self.planner.idm.min_gap + state.v * self.planner.idm.time_gap;
         let mut leader: Option<(f64, f64)> = None;
-        let mut seen = Vec::new();
-        for (p, boundary) in perceived.iter().zip(&projected) {
-            let s_centre = path.project(centroid(&p.shape)).s;
-            let speed = p.user.and_then(|user| {
-                self.last
-                    .iter()
-                    .find(|(u, _, _)| *u == user)
-                    .map(|&(_, s, at)| (s_centre - s) / (t - at))
+        for (o, boundary) in obstacles.iter().zip(&projected) {
+            let at = path.project(centroid(&o.shape));
+            let speed = o.velocity.dot(Vec2::from_angle(path.at(at.s).heading)).max(0.0);
+            let now = first_in_band(boundary, front_s, self.planner.lookahead, band);
+            let gap = now.map(|s| s - front_s).or_else(|| {
+                (at.s >= centre_s)
+                    .then(|| {
+                        o.predicted.iter().find_map(|(ahead, shape)| {
+                            let boundary = project_boundary(path, shape);
+                            first_in_band(&boundary, front_s, self.planner.lookahead, band)
+                                .map(|s| s - front_s)
+                                .filter(|&gap| gap <= state.v * ahead + meet)
+                        })
+                    })
+                    .flatten()
             });
-            if let Some(user) = p.user {
-                seen.push((user, s_centre, t));
-            }
-            let Some(s) = first_in_band(boundary, front_s, self.planner.lookahead, band) else {
-                continue;
-            };
-            let gap = s - front_s;
+            let Some(gap) = gap else { continue };
             if leader.is_none_or(|(g, _)| gap < g) {
-                leader = Some((gap, speed.unwrap_or(0.0).max(0.0)));
+                leader = Some((gap, speed));
             }
         }
-        self.last = seen;
         let closing = leader.map(|(gap, v)| (gap, state.v - v));
         let emergency = closing.is_some_and(|(gap, closing)| {
             closing > 0.0 && gap / closing < self.planner.emergency_ttc

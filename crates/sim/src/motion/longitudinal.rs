@@ -161,6 +161,9 @@ impl SpeedPlan {
     }
 }
 
+/// Below this speed, m/s, a vehicle braking too hard to ease off is taken as standing.
+const STANDING: f64 = 0.5;
+
 fn input(state: State, limits: &Limits, top: f64) -> InputParameter<1> {
     let mut input = InputParameter::new(None);
     input.current_position[0] = state.s;
@@ -184,6 +187,15 @@ fn calculate(input: &InputParameter<1>, field: &str) -> Result<Trajectory<1>, Fi
 }
 
 /// Velocity control from `state` to `speed`, arriving with zero acceleration.
+///
+/// A vehicle braking too hard to ease off within the jerk limit before it stands (speed
+/// under `a^2 / 2j`: a comfortable command right after an emergency's braking) would be
+/// carried by Ruckig's velocity control, which does not hold `min_velocity`, through zero
+/// and backwards (the closed-loop ego rolled metres back, replanned every frame from a
+/// speed floored at 0). So the jerk limit is widened to `a^2 / 2v`, which eases the
+/// braking off exactly as it stands, as the deceleration limit is widened to a state beyond
+/// it; below [`STANDING`] it is taken as standing where it is (its brakes stop it; short of
+/// Ruckig's stop by at most `v^2 / 2|a|`, 1.6 cm at 8 m/s^2).
 fn velocity(
     state: State,
     speed: f64,
@@ -191,6 +203,17 @@ fn velocity(
     limits: &Limits,
     field: &str,
 ) -> Result<Trajectory<1>, FieldProblem> {
+    let mut limits = *limits;
+    let late = state.a < 0.0 && state.v <= state.a * state.a / (2.0 * limits.jerk);
+    let state = if late && state.v < STANDING {
+        State { v: 0.0, a: 0.0, ..state }
+    } else {
+        if late {
+            limits.jerk = state.a * state.a / (2.0 * state.v);
+        }
+        state
+    };
+    let limits = &limits;
     let mut input = input(state, limits, top);
     input.control_interface = ControlInterface::Velocity;
     input.target_velocity[0] = speed;
@@ -230,4 +253,59 @@ fn stop(
     let mut input = input(state, limits, top);
     input.target_position[0] = line;
     calculate(&input, field)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The trajectory's position every 10 ms over its duration.
+    fn positions(trajectory: &Trajectory<1>) -> Vec<f64> {
+        let steps = (trajectory.get_duration() / 0.01).ceil() as usize;
+        (0..=steps)
+            .map(|k| {
+                let mut p = DataArrayOrVec::Stack([0.0]);
+                let t = (k as f64 * 0.01).min(trajectory.get_duration());
+                trajectory.at_time(
+                    t,
+                    &mut Some(&mut p),
+                    &mut None,
+                    &mut None,
+                    &mut None,
+                    &mut None,
+                );
+                p[0]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn braking_too_hard_to_ease_off_never_rolls_back() {
+        // 0.3 m/s at 8 m/s^2 with a 30 m/s^3 jerk limit: easing off takes 8 / 30 = 0.27 s,
+        // in which the speed falls by 8^2 / 60 = 1.07 m/s, more than it has; under 0.5 m/s it
+        // stands where it is, and the plan to 0 never moves it.
+        let limits = Limits { deceleration: 8.0, jerk: 30.0, ..Limits::default() };
+        let state = State { s: 5.0, v: 0.3, a: -8.0, j: 0.0 };
+        let stop = velocity(state, 0.0, 10.0, &limits, "test").unwrap();
+        assert!(positions(&stop).iter().all(|&p| (p - 5.0).abs() < 1e-9));
+        // Driving off again from there moves only forwards.
+        let go = velocity(state, 3.0, 10.0, &limits, "test").unwrap();
+        assert!(positions(&go).windows(2).all(|w| w[1] >= w[0] - 1e-12));
+        // At 0.8 m/s the jerk is widened to 64 / 1.6 = 40 m/s^3: it eases off as it stands,
+        // after 8 / 40 = 0.2 s and 0.8 x 0.2 / 3 = 0.053 m (the speed falls as a parabola).
+        let state = State { v: 0.8, ..state };
+        let stop = velocity(state, 0.0, 10.0, &limits, "test").unwrap();
+        let p = positions(&stop);
+        assert!(p.windows(2).all(|w| w[1] >= w[0] - 1e-12));
+        assert!((p.last().unwrap() - 5.0 - 0.8 * 0.2 / 3.0).abs() < 1e-6, "{:?}", p.last());
+        // A comfortable command (jerk 2 m/s^3) right after an emergency's 8 m/s^2 at 9 m/s
+        // (easing off at 2 m/s^3 would need 16 m/s): widened to 64 / 18 = 3.6 m/s^3, it
+        // stands after 2.25 s and 9 x 2.25 / 3 = 6.75 m, never backwards.
+        let comfort = Limits { deceleration: 3.0, jerk: 2.0, ..Limits::default() };
+        let state = State { v: 9.0, ..state };
+        let stop = velocity(state, 0.0, 10.0, &comfort, "test").unwrap();
+        let p = positions(&stop);
+        assert!(p.windows(2).all(|w| w[1] >= w[0] - 1e-12));
+        assert!((p.last().unwrap() - 5.0 - 6.75).abs() < 1e-6, "{:?}", p.last());
+    }
 }

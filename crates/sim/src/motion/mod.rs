@@ -9,6 +9,9 @@
 
 pub mod lateral;
 pub mod longitudinal;
+mod reactive;
+
+pub use reactive::{Reactive, ReactiveState};
 
 use crate::outline::Outline;
 use crate::road::{RoadMap, Route};
@@ -27,6 +30,8 @@ pub enum Motion {
     Parked(Pose2),
     /// Interpolated samples `(t, pose)`.
     Samples(Vec<(f64, Pose2)>),
+    /// Reactive traffic: a script it may fall behind (closed loop).
+    Reactive(Reactive),
 }
 
 /// Motion along a route.
@@ -47,6 +52,7 @@ impl Motion {
             Motion::Follow(follow) => follow.pose_at(t),
             Motion::Parked(pose) => Some(*pose),
             Motion::Samples(samples) => interpolate(samples, t),
+            Motion::Reactive(reactive) => reactive.pose_at(t),
         }
     }
 }

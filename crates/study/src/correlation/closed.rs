@@ -28,14 +28,20 @@ use crate::error::RunError;
 use crate::plan::with_detector;
 use egolab_metrics::Report;
 use egolab_metrics::stats::{kendall, spearman};
-use egolab_scenario::{Detector, PerceptionModel, Preset, Scenario, ScenarioFile, draw};
+use egolab_scenario::{
+    Detector, PerceptionModel, Preset, Scenario, ScenarioFile, TrackerKind, draw,
+};
 use egolab_sim::closed_loop::Outcomes;
+use egolab_sim::closed_loop::track::TrackingQuality;
 
 /// Every episode's closed-loop outcomes (all scenarios, in order).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ClosedLoopOutcomes {
-    /// With perfect perception.
+    /// With perfect perception, through the scenario's tracker.
     pub reference: Vec<Outcomes>,
+    /// With perfect perception and no tracker (`ego.tracker.kind = "none"`): beside the
+    /// reference, what the tracker itself changes.
+    pub untracked_reference: Vec<Outcomes>,
     /// Per configuration of the study, in its order.
     pub per_configuration: Vec<Vec<Outcomes>>,
 }
@@ -43,6 +49,7 @@ pub struct ClosedLoopOutcomes {
 /// One episode's closed-loop outcomes.
 pub(crate) struct EpisodeOutcomes {
     pub reference: Outcomes,
+    pub untracked_reference: Outcomes,
     pub per_configuration: Vec<Outcomes>,
 }
 
@@ -57,7 +64,10 @@ pub(crate) fn episode(
 ) -> Result<EpisodeOutcomes, RunError> {
     let mut perfect = scenario.clone();
     perfect.perception.model = PerceptionModel::GroundTruth;
+    let mut untracked = perfect.clone();
+    untracked.ego.tracker.kind = TrackerKind::None;
     let reference = closed_loop_outcomes(file, perfect, seed, episode_idx)?;
+    let untracked_reference = closed_loop_outcomes(file, untracked, seed, episode_idx)?;
     let per_configuration = presets
         .iter()
         .map(|(detector, preset)| {
@@ -65,7 +75,7 @@ pub(crate) fn episode(
             closed_loop_outcomes(file, perceived, seed, episode_idx)
         })
         .collect::<Result<_, _>>()?;
-    Ok(EpisodeOutcomes { reference, per_configuration })
+    Ok(EpisodeOutcomes { reference, untracked_reference, per_configuration })
 }
 
 /// An outcome measure over episodes (a configuration's and perfect perception's, each
@@ -115,11 +125,17 @@ fn min_ttcs(episodes: &[Outcomes], weights: &[u64]) -> Vec<f64> {
     values
 }
 
-const MEASURES: [Measure; 7] = [
+const MEASURES: [Measure; 9] = [
     Measure {
         name: "collision_rate",
         higher_is_better: false,
         of: |o, r, w| share(o, r, w, |o, _| !o.collisions.is_empty()),
+    },
+    Measure {
+        // nuPlan's classification: standing ego, rear-ends and in-lane side swipes excluded.
+        name: "at_fault_collision_rate",
+        higher_is_better: false,
+        of: |o, r, w| share(o, r, w, |o, _| o.collisions.iter().any(|c| c.kind.at_fault())),
     },
     Measure {
         // What perception caused: a collision in an episode perfect perception drives clean.
@@ -155,14 +171,46 @@ const MEASURES: [Measure; 7] = [
     Measure {
         name: "progress_mean",
         higher_is_better: true,
-        of: |o, _, w| {
-            let total: u64 = w.iter().sum();
-            (total > 0).then(|| {
-                o.iter().zip(w).map(|(o, &w)| o.progress * w as f64).sum::<f64>() / total as f64
-            })
-        },
+        of: |o, _, w| mean(o, w, |o| o.progress),
+    },
+    Measure {
+        // nuPlan's closed-loop score, per episode (scores.rs), averaged.
+        name: "score_mean",
+        higher_is_better: true,
+        of: |o, _, w| mean(o, w, |o| o.scores.score),
     },
 ];
+
+/// The weighted mean of `of` over episodes.
+fn mean(episodes: &[Outcomes], weights: &[u64], of: fn(&Outcomes) -> f64) -> Option<f64> {
+    let total: u64 = weights.iter().sum();
+    (total > 0).then(|| {
+        episodes.iter().zip(weights).map(|(o, &w)| of(o) * w as f64).sum::<f64>() / total as f64
+    })
+}
+
+/// The tracker's own quality over a configuration's episodes: CLEAR MOT's MOTA and MOTP,
+/// the share of confirmed tracks on no road user, and identity switches per 1,000 matched
+/// frames (all empty without a tracker).
+const TRACKING: [(&str, QualityOf); 4] = [
+    ("mota", TrackingQuality::mota),
+    ("motp", TrackingQuality::motp),
+    ("false_track_rate", TrackingQuality::false_track_rate),
+    ("id_switches_per_1000", |q| {
+        (q.matches > 0).then(|| 1000.0 * q.id_switches as f64 / q.matches as f64)
+    }),
+];
+
+/// A figure of the tracker's quality.
+type QualityOf = fn(&TrackingQuality) -> Option<f64>;
+
+/// The tracking counts summed over `episodes` (`None` when none ran a tracker).
+fn tracking(episodes: &[Outcomes]) -> Option<TrackingQuality> {
+    episodes.iter().filter_map(|o| o.tracking).reduce(|mut sum, q| {
+        sum.add(&q);
+        sum
+    })
+}
 
 /// The open-loop metrics ranked against the outcomes: name and value from a report.
 fn metrics() -> [(&'static str, MetricOf); 4] {
@@ -240,13 +288,19 @@ pub(crate) fn tables(
         let mut cells = vec![Cell::Text(name), Cell::Count(episodes.len() as u64)];
         let measure = |m: &Measure| (m.of)(episodes, &outcomes.reference, &ones);
         cells.extend(MEASURES.iter().map(|m| Cell::Number(measure(m))));
+        let quality = tracking(episodes);
+        cells.extend(TRACKING.iter().map(|(_, f)| Cell::Number(quality.as_ref().and_then(f))));
         cells.extend(metric_fns.iter().map(|(_, f)| Cell::Number(report.and_then(f))));
         cells
     };
     let mut columns = vec!["configuration", "episodes"];
     columns.extend(MEASURES.iter().map(|m| m.name));
+    columns.extend(TRACKING.iter().map(|(n, _)| *n));
     columns.extend(metric_fns.iter().map(|(n, _)| *n));
-    let mut rows = vec![row("perfect perception".into(), &outcomes.reference, None)];
+    let mut rows = vec![
+        row("perfect perception".into(), &outcomes.reference, None),
+        row("perfect perception, no tracker".into(), &outcomes.untracked_reference, None),
+    ];
     for ((c, episodes), report) in
         study.configurations.iter().zip(&outcomes.per_configuration).zip(reports)
     {
@@ -324,12 +378,17 @@ pub(crate) fn tables(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use egolab_sim::closed_loop::Collision;
+    use egolab_sim::closed_loop::{Collision, CollisionKind, Scores};
 
     fn episode(ttc: Option<f64>, collided: bool) -> Outcomes {
         Outcomes {
             collisions: if collided {
-                vec![Collision { t: 1.0, other: 1, relative_speed: 2.0 }]
+                vec![Collision {
+                    t: 1.0,
+                    other: 1,
+                    relative_speed: 2.0,
+                    kind: CollisionKind::StoppedTrack,
+                }]
             } else {
                 Vec::new()
             },
@@ -338,6 +397,19 @@ mod tests {
             min_distance: None,
             progress: 10.0,
             max_jerk: 0.0,
+            tracking: None,
+            scores: Scores {
+                no_at_fault_collisions: if collided { 0.0 } else { 1.0 },
+                drivable_area: 1.0,
+                driving_direction: 1.0,
+                making_progress: 1.0,
+                progress_ratio: 1.0,
+                ttc_within_bound: 1.0,
+                speed_limit: 1.0,
+                comfortable: 1.0,
+                score: if collided { 0.0 } else { 1.0 },
+            },
+            goal_reached: None,
         }
     }
 
@@ -365,5 +437,8 @@ mod tests {
         assert_eq!(of("collision_rate", &w), Some(0.0));
         assert_eq!(of("min_ttc_p10", &w), Some(10.0));
         assert_eq!(of("progress_mean", &w), Some(10.0));
+        // Episodes 0 and 1 collide (at fault) and score 0, the other eight 1.
+        assert_eq!(of("at_fault_collision_rate", &ones), Some(0.2));
+        assert_eq!(of("score_mean", &ones), Some(0.8));
     }
 }

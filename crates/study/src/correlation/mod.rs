@@ -320,6 +320,7 @@ pub fn study(inputs: &[StudyInput<'_>], options: StudyOptions<'_>) -> Result<Stu
     let mut total = 0;
     let mut closed_loop = options.closed_loop.then(|| ClosedLoopOutcomes {
         reference: Vec::new(),
+        untracked_reference: Vec::new(),
         per_configuration: vec![Vec::new(); configurations.len()],
     });
     let mut presets_read: Vec<PresetOrigin> = Vec::new();
@@ -352,6 +353,7 @@ pub fn study(inputs: &[StudyInput<'_>], options: StudyOptions<'_>) -> Result<Stu
             }
             if let (Some(all), Some(closed)) = (closed_loop.as_mut(), closed) {
                 all.reference.push(closed.reference);
+                all.untracked_reference.push(closed.untracked_reference);
                 for (per, o) in all.per_configuration.iter_mut().zip(closed.per_configuration) {
                     per.push(o);
                 }

@@ -463,12 +463,18 @@ fn closed_loop_section(s: &mut String, tables: &ClosedLoopTables) {
     let _ = writeln!(
         s,
         "Every episode driven again in closed loop by each configuration, and by perfect perception \
-         (true outlines) as the reference: the ego's planner sees only the perceived shapes \
-         (docs/scenario-format.md, \"Closed loop\"). Rates are shares of episodes with at least one \
+         (true outlines) as the reference: the ego's planner sees only the perceived shapes, \
+         through the ego's tracker and its predictions (docs/scenario-format.md, \"Closed loop\"); \
+         `perfect perception, no tracker` drives on the true outlines as they are, each one's \
+         speed from the frame before, so the two reference rows differ by what the tracker does. \
+         Rates are shares of episodes with at least one \
          ego collision, phantom braking (hard braking with no true outline in the ego's path) or \
          hard braking; `min_ttc_median` and `min_ttc_p10` are the median and 10th percentile of each \
-         episode's least time to collision, s; `progress_mean` the mean metres driven. Next to them, the configuration's open-loop \
-         metrics (`closed_loop.csv`).\n"
+         episode's least time to collision, s; `progress_mean` the mean metres driven. The \
+         tracker's own quality against the true centres of the road users within the planner's \
+         lookahead (CLEAR MOT, matched within 2 m): `mota`, `motp` (m), the share of confirmed \
+         tracks on no road user and identity switches per 1,000 matches. Next to them, the \
+         configuration's open-loop metrics (`closed_loop.csv`).\n"
     );
     s.push_str(&md_table(&tables.by_configuration, |_| true));
     let _ = writeln!(
