@@ -312,6 +312,40 @@ fn the_planning_problems_vehicle_drives_in_closed_loop() {
     assert!(turn.abs() < 0.2, "heading off by {turn}");
 }
 
+/// Peachtree 4_8's planning problem: with the recording replayed, vehicle 605 drives into the
+/// planned ego from behind (a rear-end, not the ego's fault by nuPlan's classes); with
+/// `[commonroad] traffic = "reactive"` it brakes for the ego and nobody runs into it. The
+/// planning problem starts at 0.012 m/s: it drives up to the recorded traffic's
+/// 85th-percentile speed (it used to stand for the whole run) and carries the problem's goal.
+#[test]
+fn on_peachtree_reactive_traffic_does_not_run_into_the_planned_ego() {
+    let Some(files) = real_scenarios() else { return };
+    let file = file_named(&files, "USA_Peach-4_8_T-1");
+    let dir = scratch("commonroad-reactive");
+    let run = |traffic: &str| {
+        let settings = dir.join(format!("{traffic}.toml"));
+        std::fs::write(&settings, format!("episodes = 2\n[commonroad]\ntraffic = \"{traffic}\"\n"))
+            .unwrap();
+        let args = ["run", file.to_str().unwrap(), "--planning-problem", "--with"];
+        let out =
+            egolab(&dir, &[&args[..], &[settings.to_str().unwrap(), "--out", traffic]].concat());
+        assert!(out.status.success(), "{:?}", text(&out));
+        json(&dir.join(format!("{traffic}/outcomes.json")))
+    };
+    let replay = run("replay");
+    for episode in replay["episodes"].as_array().unwrap() {
+        let hit = &episode["collisions"][0];
+        assert_eq!(hit["with"], "605", "{episode}");
+        assert_eq!(hit["at_fault"], false, "{episode}");
+    }
+    let reactive = run("reactive");
+    for episode in reactive["episodes"].as_array().unwrap() {
+        assert_eq!(episode["collisions"].as_array().unwrap().len(), 0, "{episode}");
+        assert!(episode["progress"].as_f64().unwrap() > 20.0, "{episode}");
+        assert!(episode["goal_reached"].is_boolean(), "{episode}");
+    }
+}
+
 /// `egolab study FOLDER` takes a folder of recordings and replays every vehicle recorded
 /// throughout each of them as the ego in turn: a scenario each, named `FILE-egoID`, with the
 /// file's SHA-256 (as `sha256sum` gives it) and two episodes; Fig. 3's curve has no case

@@ -201,6 +201,13 @@ const TRACKING: [(&str, QualityOf); 4] = [
     }),
 ];
 
+/// The share of the episodes with a goal (a CommonRoad planning problem's) that reached it
+/// (`None`: none has one). Not ranked against the metrics: few studies have goals.
+fn goal_reached_rate(episodes: &[Outcomes]) -> Option<f64> {
+    let goals: Vec<bool> = episodes.iter().filter_map(|o| o.goal_reached).collect();
+    (!goals.is_empty()).then(|| goals.iter().filter(|&&r| r).count() as f64 / goals.len() as f64)
+}
+
 /// A figure of the tracker's quality.
 type QualityOf = fn(&TrackingQuality) -> Option<f64>;
 
@@ -290,12 +297,14 @@ pub(crate) fn tables(
         cells.extend(MEASURES.iter().map(|m| Cell::Number(measure(m))));
         let quality = tracking(episodes);
         cells.extend(TRACKING.iter().map(|(_, f)| Cell::Number(quality.as_ref().and_then(f))));
+        cells.push(Cell::Number(goal_reached_rate(episodes)));
         cells.extend(metric_fns.iter().map(|(_, f)| Cell::Number(report.and_then(f))));
         cells
     };
     let mut columns = vec!["configuration", "episodes"];
     columns.extend(MEASURES.iter().map(|m| m.name));
     columns.extend(TRACKING.iter().map(|(n, _)| *n));
+    columns.push("goal_reached_rate");
     columns.extend(metric_fns.iter().map(|(n, _)| *n));
     let mut rows = vec![
         row("perfect perception".into(), &outcomes.reference, None),

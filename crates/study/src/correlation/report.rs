@@ -473,8 +473,12 @@ fn closed_loop_section(s: &mut String, tables: &ClosedLoopTables) {
          episode's least time to collision, s; `progress_mean` the mean metres driven. The \
          tracker's own quality against the true centres of the road users within the planner's \
          lookahead (CLEAR MOT, matched within 2 m): `mota`, `motp` (m), the share of confirmed \
-         tracks on no road user and identity switches per 1,000 matches. Next to them, the \
-         configuration's open-loop metrics (`closed_loop.csv`).\n"
+         tracks on no road user and identity switches per 1,000 matches; the share of episodes \
+         with a goal (a CommonRoad planning problem's) that reached it. `at_fault_collision_rate` \
+         counts the collisions nuPlan counts against the ego (not a standing ego's, not a \
+         rear-end, not a side swipe within its lane); `score_mean` is the mean of nuPlan's \
+         closed-loop score of each drive (docs/scenario-format.md, \"Closed loop\"). Next to \
+         them, the configuration's open-loop metrics (`closed_loop.csv`).\n"
     );
     s.push_str(&md_table(&tables.by_configuration, |_| true));
     let _ = writeln!(
