@@ -135,15 +135,13 @@ pub fn outcomes(
         .iter()
         .filter(|(_, c)| c.a == 0)
         .map(|&(step, c)| {
-            let mut collision = Collision {
+            let other = speed_of(c.b, step as usize);
+            Collision {
                 t: step as f64 * dt,
                 other: c.b,
-                relative_speed: (speed_of(0, step as usize) - speed_of(c.b, step as usize))
-                    .length(),
-                kind: CollisionKind::StoppedEgo,
-            };
-            collision.kind = classify(actors, record, ego, &collision);
-            collision
+                relative_speed: (speed_of(0, step as usize) - other).length(),
+                kind: classify(actors, record, ego, (step as usize, c.b, other.length())),
+            }
         })
         .collect();
     let path = ego.route().path();

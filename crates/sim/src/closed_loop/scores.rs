@@ -101,31 +101,22 @@ const COMFORT_LON_JERK: f64 = 4.13;
 const COMFORT_LAT_ACCEL: f64 = 4.89;
 const COMFORT_YAW_RATE: f64 = 0.95;
 
-/// The kind of `collision` of the ego (`ego` its plan; `actors` the road users, the ego first)
-/// as `record` saw it.
+/// The kind of the ego's collision at `step` with road user `other`, moving at `other_speed`
+/// (m/s; `ego` the ego's plan, `actors` the road users, the ego first), as `record` saw it.
 pub fn classify(
     actors: &[Actor],
     record: &Record,
     ego: &Follow,
-    collision: &Collision,
+    (step, other_user, other_speed): (usize, usize, f64),
 ) -> CollisionKind {
-    let step = (collision.t / record.dt).round() as usize;
     let t = step as f64 * record.dt;
-    let speed = |user: usize| match (
-        step.checked_sub(1).and_then(|p| record.poses[p][user]),
-        record.poses[step][user],
-    ) {
-        (Some(a), Some(b)) => (b.position - a.position).length() / record.dt,
-        _ => 0.0,
-    };
-    let (Some(me), Some(other)) = (record.poses[step][0], record.poses[step][collision.other])
-    else {
+    let (Some(me), Some(other)) = (record.poses[step][0], record.poses[step][other_user]) else {
         return CollisionKind::ActiveLateral { out_of_lane: false };
     };
     if ego.state(t).v <= STOPPED {
         return CollisionKind::StoppedEgo;
     }
-    if speed(collision.other) <= STOPPED {
+    if other_speed <= STOPPED {
         return CollisionKind::StoppedTrack;
     }
     let outline = &actors[0].outline;
@@ -140,13 +131,8 @@ pub fn classify(
         me.position + heading * (length / 2.0) + side,
         me.position + heading * (length / 2.0) - side,
     );
-    let theirs: Vec<Vec2> = actors[collision.other]
-        .outline
-        .polygon
-        .vertices()
-        .iter()
-        .map(|&p| other.to_world(p))
-        .collect();
+    let theirs: Vec<Vec2> =
+        actors[other_user].outline.polygon.vertices().iter().map(|&p| other.to_world(p)).collect();
     let front_hits = point_in_ring(a, &theirs)
         || point_in_ring(b, &theirs)
         || (0..theirs.len())
