@@ -240,7 +240,7 @@ fn with_detector(dir: &Path, shape: &str, preset: &str) {
 fn every_shape_of_a_shipped_detector_runs_deterministically_into_valid_frames() {
     let preset =
         std::fs::read_to_string(root().join("scenarios/detectors/pvrcnn-like.toml")).unwrap();
-    for shape in ["box", "cvc", "starpoly", "starpoly-fit"] {
+    for shape in ["box", "cvc", "starpoly-oracle", "starpoly-fit", "starpoly-learned"] {
         let dir = scratch("detector-run");
         with_detector(&dir, shape, &preset);
         for (out, threads) in [("a", "1"), ("b", "2")] {

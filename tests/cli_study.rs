@@ -58,7 +58,12 @@ fn a_study_writes_the_whole_report_with_its_provenance() {
     // Every per-pair, per-time record, of every configuration.
     let records = text_of("records.csv");
     assert!(records.starts_with("configuration,frame,gt,detection,iou,t,sde,"), "{records}");
-    for name in ["gt-box box,", "gt-box StarPoly,", "pvrcnn-like box,", "pvrcnn-like StarPoly,"] {
+    for name in [
+        "gt-box box,",
+        "gt-box StarPoly oracle,",
+        "pvrcnn-like box,",
+        "pvrcnn-like StarPoly oracle,",
+    ] {
         assert!(records.lines().any(|l| l.starts_with(name)), "no records of {name}");
     }
     // A rerun replaces the folder whole: no temporary folder is left beside it.

@@ -6,6 +6,7 @@ mod support;
 mod check;
 mod cli_eval;
 mod cli_run;
+mod cli_starpoly;
 mod cli_study;
 mod commonroad_import;
 mod commonroad_oracle;

@@ -69,12 +69,12 @@ pub enum Command {
     /// (IoU-AP and SDE-APD per detector) and the lat/lon composition of SDE.
     ///
     /// Runs the scenario at several seeds, each once for every configuration (pvrcnn-like
-    /// box, CVC and StarPoly; the annotated box, CVC and StarPoly from it; every other
-    /// detector preset's box), and prints each statistic next to the paper's with its range
-    /// over the seeds. Fitted checks (Table 2's box and StarPoly cells within 25%, StarPoly
+    /// box, CVC and oracle StarPoly; the annotated box, CVC and oracle StarPoly from it; the
+    /// learned StarPoly and the StarPoly fit from both; every other detector preset's box),
+    /// and prints each statistic next to the paper's with its range over the seeds. Fitted checks (Table 2's box and StarPoly cells within 25%, StarPoly
     /// below box in every bucket, each detector's IoU-AP relative to pvrcnn-like's) are told
-    /// apart from held-out ones (Table 2's CVC cells and orderings, Table 3's SDE-APD and the
-    /// detectors' order by it, the composition). Exit code 1 when a fitted check fails at the
+    /// apart from held-out ones (Table 2's CVC cells and orderings, the learned StarPoly below
+    /// the box, Table 3's SDE-APD and the detectors' order by it, the composition). Exit code 1 when a fitted check fails at the
     /// file's seed; held-out checks may fail. Use a release build: `cargo run --release --
     /// calibrate`.
     Calibrate {
@@ -118,6 +118,9 @@ pub enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// The learned StarPoly (the paper's PointNet on simulated lidar): train one, or score one.
+    #[command(subcommand)]
+    Starpoly(StarpolyCommand),
     /// Check files without running them: scenario files (*.toml), CommonRoad files (*.xml, read
     /// as egolab will read them) and frames files (others).
     ///
@@ -312,7 +315,7 @@ pub struct StudyArgs {
     )]
     pub presets: Vec<String>,
     /// Shape representations, comma-separated; the first goes with the primary preset.
-    #[arg(long, value_name = "SHAPES", value_delimiter = ',', default_value = "box,cvc,starpoly", value_parser = parse_shape)]
+    #[arg(long, value_name = "SHAPES", value_delimiter = ',', default_value = "box,cvc,starpoly-learned,starpoly-oracle", value_parser = parse_shape)]
     pub shapes: Vec<egolab_scenario::ShapeKind>,
     /// Also write records.csv: every known pair at every time, for every configuration.
     #[arg(long)]
@@ -333,9 +336,12 @@ fn parse_shape(text: &str) -> Result<egolab_scenario::ShapeKind, String> {
     match text.trim() {
         "box" => Ok(ShapeKind::Box),
         "cvc" => Ok(ShapeKind::Cvc),
-        "starpoly" => Ok(ShapeKind::Starpoly),
+        "starpoly-oracle" | "starpoly" => Ok(ShapeKind::StarpolyOracle),
         "starpoly-fit" => Ok(ShapeKind::StarpolyFit),
-        other => Err(format!("{other:?} is not a shape: use box, cvc, starpoly or starpoly-fit")),
+        "starpoly-learned" => Ok(ShapeKind::StarpolyLearned),
+        other => Err(format!(
+            "{other:?} is not a shape: use box, cvc, starpoly-oracle, starpoly-fit or starpoly-learned"
+        )),
     }
 }
 
@@ -504,5 +510,118 @@ fn parse_tolerance(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
         Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
         _ => Err(format!("expected a finite number >= 0, found {text:?}")),
+    }
+}
+
+#[derive(Debug, Subcommand)]
+pub enum StarpolyCommand {
+    /// Train a StarPoly network from scratch (or from --init) on simulated lidar.
+    ///
+    /// Simulates the scenarios' episodes, and for every object the preset's detector reports
+    /// crops the frame's lidar returns within its box padded by 30 cm (clutter and neighbours
+    /// included) as the input, with the object's returns aggregated over its episode (the
+    /// coverage target) and this frame's returns on it (the visible boundary). Trains with Adam
+    /// (beta1 0.9, beta2 0.99, learning rate 1e-3) on the paper's losses, L_c + 0.1 L_a + 0.1
+    /// L_t, in batches of 64, and scores each epoch on held-out episodes (those after the
+    /// training ones). After every epoch FILE holds that epoch's weights (a checkpoint: an
+    /// interrupted run keeps the last whole epoch); --report writes the loss curve. Seeded:
+    /// the same arguments on the same thread count give the same weights.
+    Train(StarpolyTrainArgs),
+    /// Score a StarPoly network on simulated detections: its losses against the boxes'.
+    ///
+    /// Prints the mean coverage, accuracy and tightness losses (and their weighted sum) of the
+    /// detection boxes and of the network over every detected object of the scenarios'
+    /// episodes. mSDE by distance, beside the paper's, is `egolab calibrate`'s.
+    Eval(StarpolyEvalArgs),
+}
+
+/// Where samples come from: scenarios, a preset, episodes.
+#[derive(Debug, Args)]
+pub struct StarpolyData {
+    /// Scenario files whose episodes give the samples (default: train on
+    /// scenarios/paper-study.toml's generated urban scenes, score on
+    /// scenarios/calibration.toml).
+    #[arg(long = "scenarios", value_name = "SCENARIO", num_args = 1..)]
+    pub scenarios: Vec<PathBuf>,
+    /// The detector preset whose boxes are cropped (default: train on mvf-like's, as the paper
+    /// trained on MVF++'s; score on pvrcnn-like's).
+    #[arg(long, value_name = "NAME")]
+    pub preset: Option<String>,
+    /// Episodes per scenario instead of each file's.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    pub episodes: Option<u64>,
+    /// Seed instead of each file's.
+    #[arg(long, value_name = "SEED")]
+    pub seed: Option<u64>,
+    /// Threads (default: every core); the samples are the same for any number.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub jobs: Option<u32>,
+    /// No progress bar.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct StarpolyTrainArgs {
+    #[command(flatten)]
+    pub data: StarpolyData,
+    /// Episodes per scenario held out to score each epoch: the ones after the training
+    /// episodes.
+    #[arg(long, value_name = "N", default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    pub validation_episodes: u64,
+    /// Seeds the network's initial weights and the order of the samples.
+    #[arg(long, value_name = "SEED", default_value_t = 0)]
+    pub train_seed: u64,
+    /// Passes over the training samples.
+    #[arg(long, value_name = "N", default_value_t = 4, value_parser = clap::value_parser!(u64).range(1..=10_000))]
+    pub epochs: u64,
+    /// Samples per step.
+    #[arg(long, value_name = "N", default_value_t = 64, value_parser = clap::value_parser!(u64).range(1..=65_536))]
+    pub batch: u64,
+    /// Adam's learning rate.
+    #[arg(long, value_name = "LR", default_value_t = 1e-3, value_parser = positive)]
+    pub learning_rate: f64,
+    /// Points per crop (the paper: 2048).
+    #[arg(long, value_name = "N", default_value_t = 128, value_parser = clap::value_parser!(u64).range(1..=65_536))]
+    pub points: u64,
+    /// The PointNet's per-point layer widths, comma-separated (the paper: 64,128,1024).
+    #[arg(long, value_name = "WIDTHS", value_delimiter = ',', default_value = "32,64,128", value_parser = clap::value_parser!(u64).range(1..=8192))]
+    pub encoder: Vec<u64>,
+    /// The fully-connected layer's width (the paper: 512).
+    #[arg(long, value_name = "N", default_value_t = 128, value_parser = clap::value_parser!(u64).range(1..=8192))]
+    pub hidden: u64,
+    /// Show every sample as it is: without it, each is mirrored across its box's axis with
+    /// probability 1/2 each epoch (vehicles are mirror-symmetric, and one-sided traffic shows
+    /// most of them from one side only).
+    #[arg(long)]
+    pub no_mirror: bool,
+    /// Start from these weights (a checkpoint) instead of fresh ones; the sizes are theirs.
+    #[arg(long, value_name = "FILE.safetensors")]
+    pub init: Option<PathBuf>,
+    /// Where the weights go (safetensors), replaced atomically after every epoch.
+    #[arg(long, value_name = "FILE.safetensors")]
+    pub out: PathBuf,
+    /// Also write a report folder: report.md (the command, the data, the losses per epoch)
+    /// and curve.csv.
+    #[arg(long, value_name = "DIR")]
+    pub report: Option<PathBuf>,
+    /// Replace what is at --out or --report even if egolab did not write it.
+    #[arg(long)]
+    pub force: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct StarpolyEvalArgs {
+    #[command(flatten)]
+    pub data: StarpolyData,
+    /// The weights (default: the model shipped with egolab).
+    #[arg(long, value_name = "FILE.safetensors")]
+    pub model: Option<PathBuf>,
+}
+
+fn positive(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("{text:?} is not a positive number")),
     }
 }

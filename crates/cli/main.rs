@@ -9,6 +9,7 @@ mod output;
 mod paths;
 mod progress;
 mod run;
+mod starpoly;
 mod study;
 mod summary;
 
@@ -64,6 +65,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
                 run::calibrate(&scenario, (episodes, seeds), target)
             }
         }
+        Command::Starpoly(command) => starpoly::starpoly(&command),
         Command::Validate { files, jobs } => run::validate(&files, jobs.map(|n| n as usize)),
         Command::Import(args) => run::import(&args),
         Command::Presets => {

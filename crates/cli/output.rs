@@ -40,6 +40,12 @@ pub const CHECK: FileKind = FileKind(&[b"\"format\": \"egolab.check/1\""]);
 pub const JUNIT: FileKind = FileKind(&[b"<testsuites name=\"egolab check\""]);
 /// `egolab run --record`: MCAP whose header names egolab as the library.
 pub const RECORDING: FileKind = FileKind(&[egolab_record::LIBRARY_MARK.as_bytes()]);
+/// `egolab starpoly train --out`: a network's weights, whose safetensors header names the
+/// format.
+pub const STARPOLY_MODEL: FileKind = FileKind(&[egolab_starnet::FORMAT.as_bytes()]);
+/// `egolab starpoly train --report`.
+pub const STARPOLY_TRAINING: FolderKind =
+    FolderKind { names: &["report.md", "curve.csv"], endings: &[] };
 /// `egolab run --out` (with a recording `--record DIR/NAME.mcap` inside it).
 pub const RUN: FolderKind = FolderKind {
     names: &["frames.json", "metrics.json", "summary.md", "outcomes.json"],

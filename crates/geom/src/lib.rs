@@ -50,5 +50,7 @@ pub use polygon::Polygon;
 pub use pose::{Pose2, RigidMotion, wrap_angle};
 pub use range::{MAX_MAGNITUDE, MIN_MAGNITUDE, in_range};
 pub use region::{Region, intersection_area, iou, triangulate};
-pub use star_polygon::{DEFAULT_DIRECTIONS, StarPolygon, square_directions};
+pub use star_polygon::{
+    DEFAULT_DIRECTIONS, StarPolygon, square_directions, square_wedge, wedge_coefficients,
+};
 pub use vec2::Vec2;

@@ -45,6 +45,44 @@ pub fn square_directions(n: usize) -> Vec<Vec2> {
         .collect()
 }
 
+/// The wedge of `n` square directions that holds `local` (a point in the star's frame and
+/// units): `(r, l)`, the directions on its right and left, consecutive counter-clockwise.
+///
+/// A point's wedge depends only on its direction, never on the radii, which is what lets
+/// the StarPoly losses be written as `b = p / c_l + q / c_r` with `p`, `q` fixed per point
+/// (see [`wedge_coefficients`]).
+pub fn square_wedge(local: Vec2, n: usize) -> (usize, usize) {
+    // Arc length, from (1, 0) counter-clockwise, of the point where the ray to `local` meets
+    // the square [-1, 1]^2; the directions sit at arc lengths 8 i / n. The side is chosen by
+    // which coordinate is the larger, never by comparing a quotient with 1: `y * (1 / y)` can
+    // round below 1, which once sent half of the points on the top and bottom sides to the
+    // wedge at a corner.
+    let (ax, ay) = (local.x.abs(), local.y.abs());
+    let s = if ax == 0.0 && ay == 0.0 {
+        0.0
+    } else if ax >= ay {
+        let t = local.y / ax;
+        match (local.x > 0.0, t >= 0.0) {
+            (true, true) => t,
+            (true, false) => 8.0 + t,
+            (false, _) => 4.0 - t,
+        }
+    } else {
+        let t = local.x / ay;
+        if local.y > 0.0 { 2.0 - t } else { 6.0 + t }
+    };
+    let r = ((s * n as f64 / 8.0).floor() as usize) % n;
+    (r, (r + 1) % n)
+}
+
+/// For `local` in the wedge `(r, l)` of `directions`: `(p, q)` with `local = p d_l + q d_r`,
+/// so that metrics.md's `b(x)` for radii `c` is `p / c_l + q / c_r`.
+pub fn wedge_coefficients(local: Vec2, directions: &[Vec2], (r, l): (usize, usize)) -> (f64, f64) {
+    let (d_l, d_r) = (directions[l], directions[r]);
+    let det = d_l.cross(d_r);
+    (local.cross(d_r) / det, d_l.cross(local) / det)
+}
+
 impl StarPolygon {
     /// A star polygon with the square directions for `radii.len()` (at least 3) radii.
     pub fn new(center: Pose2, scale_m: f64, radii: Vec<f64>) -> Result<StarPolygon, GeomError> {
@@ -98,6 +136,27 @@ impl StarPolygon {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_point_lies_in_its_wedge() {
+        // A point is in wedge (r, l) exactly when both its coefficients on d_l and d_r are
+        // non-negative. 4,000 points all round at many radii, among them points whose larger
+        // coordinate is y, where `y * (1 / y)` rounds below 1 about half the time.
+        let dirs = square_directions(256);
+        for k in 0..4000 {
+            let angle = k as f64 * 0.001_570_796_3 + 0.000_123;
+            let x = Vec2::from_angle(angle) * (0.37 + (k % 17) as f64 * 0.113);
+            let (r, l) = square_wedge(x, 256);
+            assert_eq!(l, (r + 1) % 256);
+            let (p, q) = wedge_coefficients(x, &dirs, (r, l));
+            assert!(p >= -1e-12 && q >= -1e-12, "{x:?} in wedge {r}: p {p}, q {q}");
+        }
+        // Straight up and straight down: the directions n/4 and 3n/4 start their wedges.
+        assert_eq!(square_wedge(Vec2::new(0.0, 0.7), 256), (64, 65));
+        assert_eq!(square_wedge(Vec2::new(0.0, -0.7), 256), (192, 193));
+        assert_eq!(square_wedge(Vec2::new(-0.7, 0.0), 256), (128, 129));
+        assert_eq!(square_wedge(Vec2::ZERO, 256), (0, 1));
+    }
 
     #[test]
     fn square_directions_start_ahead_and_go_counter_clockwise() {

@@ -10,6 +10,7 @@ use crate::view::{FrameView, ObjectView};
 use egolab_geom::{Box2, Vec2};
 use egolab_metrics::{Boundary, Detection, DetectionShape};
 use egolab_scenario::{DetectorParams, PerceptionModel, ShapeKind, draw};
+use egolab_starnet::Crop;
 use rand_chacha::ChaCha8Rng;
 use std::borrow::Cow;
 
@@ -154,7 +155,7 @@ fn shape(
                 }
             }
         }
-        ShapeKind::Starpoly => {
+        ShapeKind::StarpolyOracle => {
             let size = (object.gt_box.length(), object.gt_box.width());
             let range = (object.gt_box.center() - view.sensor).length();
             let scale = error_scale(params, range, object.points.len());
@@ -180,6 +181,12 @@ fn shape(
         ShapeKind::StarpolyFit => {
             let star = fit(&bbox, object.points, LossWeights::default());
             with_star(bbox, star.to_polygon().ok())
+        }
+        ShapeKind::StarpolyLearned => {
+            let net = egolab_starnet::shipped();
+            let crop = Crop::new(&bbox, view.scan, view.sensor, net.config().points);
+            let star = net.predict(&[&crop]).ok().and_then(|s| s.into_iter().next());
+            with_star(bbox, star.and_then(|s| s.to_polygon().ok()))
         }
     }
 }
@@ -229,7 +236,7 @@ mod tests {
         params.bbox.truncation = 0.5;
         let model = PerceptionModel::Detector(Detector {
             preset: "test".into(),
-            shape: ShapeKind::Starpoly,
+            shape: ShapeKind::StarpolyOracle,
             cvc_padding: 0.0,
         });
         let mut shrunk = 0;

@@ -4,7 +4,9 @@
 
 use crate::starpoly::star_scale;
 use crate::starpoly_loss::{LossWeights, wedge};
-use egolab_geom::{Box2, DEFAULT_DIRECTIONS, StarPolygon, Vec2, square_directions};
+use egolab_geom::{
+    Box2, DEFAULT_DIRECTIONS, StarPolygon, Vec2, square_directions, wedge_coefficients,
+};
 
 /// Radii never go below this (in units of the scale), so the polygon stays simple.
 const MIN_RADIUS: f64 = 0.05;
@@ -14,6 +16,7 @@ const MIN_RADIUS: f64 = 0.05;
 pub fn fit(bbox: &Box2, points: &[Vec2], weights: LossWeights) -> StarPolygon {
     const ITERATIONS: usize = 150;
     let scale = star_scale(bbox.length(), bbox.width());
+    let unit = scale / bbox.length().max(bbox.width());
     let directions = square_directions(DEFAULT_DIRECTIONS);
     let (hx, hy) = (bbox.length() / 2.0 / scale, bbox.width() / 2.0 / scale);
     let mut radii: Vec<f64> =
@@ -24,15 +27,16 @@ pub fn fit(bbox: &Box2, points: &[Vec2], weights: LossWeights) -> StarPolygon {
         .iter()
         .map(|x| {
             let (r, l, local) = wedge(&start, *x);
-            let det = directions[l].cross(directions[r]);
-            (r, l, local.cross(directions[r]) / det, directions[l].cross(local) / det)
+            let (p, q) = wedge_coefficients(local, &directions, (r, l));
+            (r, l, p, q)
         })
         .collect();
     let n = radii.len();
     let m = points.len().max(1) as f64;
     let mut grad = vec![0.0; n];
     for iteration in 0..ITERATIONS {
-        grad.iter_mut().for_each(|g| *g = weights.tightness / n as f64);
+        // d L_t / d c_i in the star's units: L_t takes radii in longest sides (`unit`).
+        grad.iter_mut().for_each(|g| *g = weights.tightness * unit / n as f64);
         for &(r, l, p, q) in &terms {
             let b = p / radii[l] + q / radii[r];
             // d b / d c_l = -p / c_l^2, d b / d c_r = -q / c_r^2.
@@ -78,7 +82,8 @@ mod tests {
         };
         let fitted = fit(&bbox, &points, weights);
         assert!(coverage(&fitted, &points) < 0.01, "{}", coverage(&fitted, &points));
-        assert!(loss(&fitted, &points, &points, weights) < loss(&start, &points, &points, weights));
+        let total = |star: &StarPolygon| loss(star, 4.0, (&points, &points), weights);
+        assert!(total(&fitted) < total(&start));
         assert!(fitted.to_polygon().is_ok());
     }
 }

@@ -3,49 +3,16 @@
 //!
 //! Source: Deng et al. (NeurIPS 2021), Sec. 4.3 and supplement A.
 
-use egolab_geom::{StarPolygon, Vec2};
+use egolab_geom::{StarPolygon, Vec2, square_wedge};
 
-/// The weights of accuracy and tightness (the paper's beta and gamma; metrics.md defaults).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LossWeights {
-    /// `w_acc`, default 0.1.
-    pub accuracy: f64,
-    /// `w_tight`, default 0.1.
-    pub tightness: f64,
-}
-
-impl Default for LossWeights {
-    fn default() -> Self {
-        LossWeights { accuracy: 0.1, tightness: 0.1 }
-    }
-}
+pub use egolab_starnet::LossWeights;
 
 /// Where `x` (world frame) falls for `star`: the wedge `(r, l)` of consecutive directions that
 /// contains it, and `x` in the star's units (box frame divided by the scale).
 pub fn wedge(star: &StarPolygon, x: Vec2) -> (usize, usize, Vec2) {
     let local = star.center().to_local(x) * (1.0 / star.scale_m());
-    let n = star.radii().len();
-    // Arc length, from (1, 0) counter-clockwise, of the point where the ray to `local` meets
-    // the square [-1, 1]^2; the directions sit at arc lengths 8 i / n.
-    let m = local.x.abs().max(local.y.abs());
-    let s = if m == 0.0 {
-        0.0
-    } else {
-        let p = local * (1.0 / m);
-        if p.x >= 1.0 && p.y >= 0.0 {
-            p.y
-        } else if p.y >= 1.0 {
-            1.0 + (1.0 - p.x)
-        } else if p.x <= -1.0 {
-            3.0 + (1.0 - p.y)
-        } else if p.y <= -1.0 {
-            5.0 + (p.x + 1.0)
-        } else {
-            7.0 + (p.y + 1.0)
-        }
-    };
-    let r = ((s * n as f64 / 8.0).floor() as usize) % n;
-    (r, (r + 1) % n, local)
+    let (r, l) = square_wedge(local, star.radii().len());
+    (r, l, local)
 }
 
 /// `b(x) = (x × v_r)/(v_l × v_r) + (v_l × x)/(v_l × v_r)` for the wedge containing `x`: at
@@ -71,16 +38,28 @@ pub fn accuracy(star: &StarPolygon, boundary: &[Vec2]) -> f64 {
     mean(boundary.iter().map(|x| (b(star, *x) - 1.0).abs()), boundary.len())
 }
 
-/// `L_t`: mean over the directions of `|c_i|`.
-pub fn tightness(star: &StarPolygon) -> f64 {
-    mean(star.radii().iter().map(|c| c.abs()), star.radii().len())
+/// `L_t`: mean over the directions of `|c_i|`, each radius in units of the box's longest side
+/// (`longest_side_m` metres), as metrics.md has it (the paper scales the longest side to 1).
+///
+/// # Choices
+/// A [`StarPolygon`] keeps its radii in units of its own `scale_m` (egolab's stars use half the
+/// longest side, so their radii are near 1); tightness is the one loss that depends on the
+/// unit (`b` is a ratio), so it converts: `mean |c_i| * scale_m / longest_side_m`.
+pub fn tightness(star: &StarPolygon, longest_side_m: f64) -> f64 {
+    mean(star.radii().iter().map(|c| c.abs()), star.radii().len()) * star.scale_m() / longest_side_m
 }
 
-/// `L = L_c + w_acc * L_a + w_tight * L_t`.
-pub fn loss(star: &StarPolygon, points: &[Vec2], boundary: &[Vec2], weights: LossWeights) -> f64 {
+/// `L = L_c + w_acc * L_a + w_tight * L_t` for a star of a box whose longest side is
+/// `longest_side_m`.
+pub fn loss(
+    star: &StarPolygon,
+    longest_side_m: f64,
+    (points, boundary): (&[Vec2], &[Vec2]),
+    weights: LossWeights,
+) -> f64 {
     coverage(star, points)
         + weights.accuracy * accuracy(star, boundary)
-        + weights.tightness * tightness(star)
+        + weights.tightness * tightness(star, longest_side_m)
 }
 
 fn mean(values: impl Iterator<Item = f64>, n: usize) -> f64 {
@@ -138,10 +117,14 @@ mod tests {
         // O(h^4).
         let integral = (2f64.sqrt() + 1f64.asinh()) / 2.0;
         let want = integral + (1.0 / 32.0f64).powi(2) / 12.0 / 2f64.sqrt();
-        let got = tightness(&square_star());
+        // In units of a longest side of 1 m (the star's own unit, scale 1).
+        let got = tightness(&square_star(), 1.0);
         assert!((got - want).abs() < 1e-7, "{got} vs {want}");
-        // The total with the default weights and no points is 0.1 of that.
-        assert!((loss(&square_star(), &[], &[], LossWeights::default()) - 0.1 * got).abs() < 1e-15);
+        // The square's box [-1, 1]^2 has a longest side of 2: in its units, half of that.
+        assert!((tightness(&square_star(), 2.0) - got / 2.0).abs() < 1e-15);
+        // The total with the default weights and no points is 0.1 of the tightness.
+        let total = loss(&square_star(), 1.0, (&[], &[]), LossWeights::default());
+        assert!((total - 0.1 * got).abs() < 1e-15);
     }
 
     #[test]

@@ -50,10 +50,17 @@ pub enum ShapeKind {
     /// The convex visible contour: the hull of this frame's lidar points inside the box
     /// (Sec. 4.2); the box where there are fewer than 3 non-collinear points.
     Cvc,
-    /// A StarPoly shape: the true outline's radii with the preset's noise (Sec. 4.3).
-    Starpoly,
+    /// An oracle's StarPoly (`starpoly-oracle`; `starpoly` before issue 21): the *true
+    /// outline's* radii, with the preset's noise injected (Sec. 4.3's numbers fitted, not
+    /// estimated: a reference, not a detector's).
+    #[serde(alias = "starpoly")]
+    StarpolyOracle,
     /// A star polygon fitted to this frame's visible points by minimising the StarPoly losses.
     StarpolyFit,
+    /// The learned StarPoly (issue 21): the paper's PointNet, trained on simulated lidar with
+    /// its own losses, reading the frame's points in the detection box padded by 30 cm (the
+    /// model shipped in `crates/starnet/model/`).
+    StarpolyLearned,
 }
 
 /// A detector preset: how its boxes and shapes err.

@@ -1,5 +1,5 @@
 //! Study throughput: episodes of `scenarios/paper-study.toml` simulated once and scored by
-//! all 15 default configurations (5 presets x box, CVC, StarPoly: SDE@t and collisions at 21
+//! all 20 default configurations (5 presets x box, CVC, learned and oracle StarPoly: SDE@t and collisions at 21
 //! times, AP at every time, box IoU and the delta/beta sweeps where they apply), on the
 //! default rayon pool. Throughput is in episodes; pair-times per episode are printed once, so
 //! that pair-times per second follow.

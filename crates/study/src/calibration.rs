@@ -8,7 +8,8 @@
 //!   (what [`fit_scales`] fits).
 //! - Held out: Table 2's CVC cells and their orderings against the box (CVC below the box
 //!   near, above it far); Table 3's SDE-APD of each detector preset's boxes and the
-//!   detectors' order by it; the lat/lon composition of `pvrcnn-like`'s SDE. Table 1
+//!   detectors' order by it; the lat/lon composition of `pvrcnn-like`'s SDE; the StarPoly
+//!   estimators ([`ESTIMATORS`]: the learned network and the fit) below the box. Table 1
 //!   needs collision cases over a horizon, which this scene does not score: the study's
 //!   `realism` table reports it.
 //!
@@ -35,6 +36,16 @@ pub const AP_TOLERANCE: f64 = 0.05;
 pub const SHARE_TOLERANCE: f64 = 0.10;
 /// Seeds the calibration runs by default: the file's and the next four.
 pub const SEEDS: u64 = 5;
+
+/// The StarPoly estimators the paper's Table 2 has no column for (issue 21), measured beside
+/// its rows: the learned network and the learning-free fit, on PV-RCNN-like boxes and on the
+/// annotated ones. Nothing was fitted to them: their checks are held out.
+pub const ESTIMATORS: [(&str, ShapeKind); 4] = [
+    ("pvrcnn-like", ShapeKind::StarpolyLearned),
+    ("gt-box", ShapeKind::StarpolyLearned),
+    ("pvrcnn-like", ShapeKind::StarpolyFit),
+    ("gt-box", ShapeKind::StarpolyFit),
+];
 
 /// One Table 2 representation's cells at one seed: ours per bucket (`None`: no pairs there)
 /// and the number of pairs.
@@ -71,6 +82,8 @@ pub struct Measured {
     pub seed: u64,
     /// Table 2's rows, in [`TABLE2`]'s order.
     pub table2: Vec<Cells>,
+    /// The [`ESTIMATORS`]' cells, in that order.
+    pub estimators: Vec<Cells>,
     /// CVC detections and how many fell back to the box, per Table 2 row.
     pub cvc: Vec<(u64, u64)>,
     /// IoU-AP and SDE-APD of each detector preset's boxes, in [`TABLE3`]'s order.
@@ -116,6 +129,7 @@ pub fn calibrate(
     let mut configurations: Vec<Configuration> = TABLE2
         .iter()
         .map(|row| Configuration { preset: row.preset.to_owned(), shape: row.shape })
+        .chain(ESTIMATORS.iter().map(|&(p, shape)| Configuration { preset: p.to_owned(), shape }))
         .collect();
     let table3_index: Vec<usize> = TABLE3
         .iter()
@@ -137,6 +151,10 @@ pub fn calibrate(
             Ok(Measured {
                 seed,
                 table2: study.results[..TABLE2.len()].iter().map(cells).collect(),
+                estimators: study.results[TABLE2.len()..TABLE2.len() + ESTIMATORS.len()]
+                    .iter()
+                    .map(cells)
+                    .collect(),
                 cvc: study.results[..TABLE2.len()]
                     .iter()
                     .map(|r| (r.counts.cvc, r.counts.cvc_fallbacks))
@@ -330,7 +348,7 @@ fn table2_checks(m: &Measured) -> Vec<Verdict> {
     };
     for bucket in 0..4 {
         let (star, bbox, cvc) = (
-            value("pvrcnn-like", ShapeKind::Starpoly, bucket),
+            value("pvrcnn-like", ShapeKind::StarpolyOracle, bucket),
             value("pvrcnn-like", ShapeKind::Box, bucket),
             value("pvrcnn-like", ShapeKind::Cvc, bucket),
         );
@@ -346,6 +364,19 @@ fn table2_checks(m: &Measured) -> Vec<Verdict> {
             ("CVC > box", matches!((cvc, bbox), (Some(c), Some(x)) if c > x))
         };
         out.push((format!("Table 2, {want} in {b}"), false, ok));
+    }
+    for (k, (preset, shape)) in ESTIMATORS.iter().enumerate() {
+        if *shape != ShapeKind::StarpolyLearned {
+            continue;
+        }
+        for bucket in 0..4 {
+            let (ours, bbox) = (m.estimators[k][bucket].0, value(preset, ShapeKind::Box, bucket));
+            out.push((
+                format!("{preset} StarPoly learned < {preset} box in {}", bucket_name(bucket)),
+                false,
+                matches!((ours, bbox), (Some(s), Some(x)) if s < x),
+            ));
+        }
     }
     out
 }
@@ -484,11 +515,12 @@ impl Calibration {
         let _ = writeln!(s, "# Calibration of the perception models against the paper\n");
         let _ = writeln!(
             s,
-            "`egolab calibrate {scenario}`: {episodes} episodes per configuration at each of {} seeds ({}); the first is the file's, whose numbers the tables show, with the range over all seeds beside them. Ground truth is the aggregated lidar points. Fitted: Table 2's box and StarPoly cells and the orderings StarPoly < box, and each detector preset's missing IoU-AP over pvrcnn-like's in the published proportion (`egolab calibrate --fit-scales`, `reports/preset-scales.md`); the exit code is theirs, at the file's seed. Held out: Table 2's CVC cells and orderings, Table 3's SDE-APD and the detectors' order by it, and the lat/lon composition; they may fail, and the checks below say where they hold. The shared error model's parameters come from the search of issue 5, which scored every Table 2 cell, the CVC ones included, refitted with its a priori components on by `--search` on the fitted cells alone (`reports/calibration-search.md`, `docs/perception-models.md`): for them only Table 3's SDE-APD and the composition are truly unseen. Absolute IoU-AP cannot be matched on this scene (its objects are within 40 m, Waymo's reach 75 m and beyond).\n",
+            "`egolab calibrate {scenario}`: {episodes} episodes per configuration at each of {} seeds ({}); the first is the file's, whose numbers the tables show, with the range over all seeds beside them. Ground truth is the aggregated lidar points. Fitted: Table 2's box and StarPoly cells and the orderings StarPoly < box, and each detector preset's missing IoU-AP over pvrcnn-like's in the published proportion (`egolab calibrate --fit-scales`, `reports/preset-scales.md`); the exit code is theirs, at the file's seed. Held out: Table 2's CVC cells and orderings, the StarPoly estimators (the learned network and the fit, which nothing was fitted to) against the box, Table 3's SDE-APD and the detectors' order by it, and the lat/lon composition; they may fail, and the checks below say where they hold. The shared error model's parameters come from the search of issue 5, which scored every Table 2 cell, the CVC ones included, refitted with its a priori components on by `--search` on the fitted cells alone (`reports/calibration-search.md`, `docs/perception-models.md`): for them only Table 3's SDE-APD and the composition are truly unseen. Absolute IoU-AP cannot be matched on this scene (its objects are within 40 m, Waymo's reach 75 m and beyond).\n",
             self.seeds.len(),
             seeds.join(", ")
         );
         self.table2_section(&mut s);
+        self.estimators_section(&mut s);
         self.table3_section(&mut s);
         self.composition_section(&mut s);
         self.checks_section(&mut s);
@@ -529,6 +561,39 @@ impl Calibration {
                 shape_name(row.shape),
                 cells.join(" | ")
             );
+        }
+    }
+
+    /// The StarPoly estimators beside the paper's StarPoly column, the oracle and the box.
+    fn estimators_section(&self, s: &mut String) {
+        let first = &self.seeds[0];
+        let _ =
+            writeln!(s, "\n## StarPoly estimated: the learned network and the fit (held out)\n");
+        let _ = writeln!(
+            s,
+            "mSDE (m) at the file's seed (range over seeds), then the paper's StarPoly column for the same boxes, this scene's StarPoly oracle (the true outline with noise, fitted to that column) and box. `starpoly-learned` is the network shipped in `crates/starnet/model/` (trained on other scenes' `mvf-like` boxes, `reports/starpoly-training/`); `starpoly-fit` minimises the same losses on the frame's returns alone.\n"
+        );
+        let _ = writeln!(s, "| representation | [0, 5) m | [5, 10) m | [10, 20) m | [20, 40) m |");
+        let _ = writeln!(s, "|---|---:|---:|---:|---:|");
+        let row_of = |preset: &str, shape: ShapeKind| {
+            TABLE2.iter().position(|r| r.preset == preset && r.shape == shape)
+        };
+        for (k, (preset, shape)) in ESTIMATORS.iter().enumerate() {
+            let paper = row_of(preset, ShapeKind::StarpolyOracle).expect("a Table 2 row");
+            let bbox = row_of(preset, ShapeKind::Box).expect("a Table 2 row");
+            let cells: Vec<String> = (0..4)
+                .map(|bucket| {
+                    let spread = range(self.seeds.iter().map(|m| m.estimators[k][bucket].0));
+                    format!(
+                        "{} ({spread}); paper {:.3}, oracle {}, box {}",
+                        f3(first.estimators[k][bucket].0),
+                        TABLE2[paper].msde[bucket],
+                        f3(first.table2[paper][bucket].0),
+                        f3(first.table2[bbox][bucket].0),
+                    )
+                })
+                .collect();
+            let _ = writeln!(s, "| {preset} {} | {} |", shape_name(*shape), cells.join(" | "));
         }
     }
 
@@ -629,6 +694,17 @@ mod tests {
         let mut m = Measured {
             seed: 1,
             table2: TABLE2.iter().map(|row| row.msde.map(|v| (Some(v), 100))).collect(),
+            // The estimators at the paper's StarPoly numbers for their boxes.
+            estimators: ESTIMATORS
+                .iter()
+                .map(|(preset, _)| {
+                    let row = TABLE2
+                        .iter()
+                        .find(|r| r.preset == *preset && r.shape == ShapeKind::StarpolyOracle)
+                        .unwrap();
+                    row.msde.map(|v| (Some(v), 100))
+                })
+                .collect(),
             cvc: vec![(0, 0); TABLE2.len()],
             table3: TABLE3.iter().map(|row| (Some(row.iou_ap), Some(row.sde_apd))).collect(),
             composition: SdeSummary {
@@ -655,11 +731,16 @@ mod tests {
     #[test]
     fn the_papers_own_numbers_pass_every_check_and_each_departure_fails_its_own() {
         // The paper's Table 2 has CVC above box only from 10 m (0.155 > 0.140), which is
-        // what the orderings ask: its own numbers pass all 45 checks (24 cells, 8
-        // orderings, 3 IoU-AP ratios, 4 SDE-APDs, 1 order, 5 composition values).
+        // what the orderings ask: its own numbers pass all 53 checks (24 cells, 8
+        // orderings, 8 learned-below-box, 3 IoU-AP ratios, 4 SDE-APDs, 1 order, 5
+        // composition values).
         let paper = measured(|_| {});
-        assert_eq!(checks(&paper).len(), 45);
+        assert_eq!(checks(&paper).len(), 53);
         assert_eq!(failing(&paper), Vec::<String>::new());
+        // The learned shape on annotated boxes at 0.133 m in [20, 40) m, above the box's
+        // 0.132, fails that ordering alone.
+        let learned = measured(|m| m.estimators[1][3].0 = Some(0.133));
+        assert_eq!(failing(&learned), ["gt-box StarPoly learned < gt-box box in [20, 40) m"]);
         // 26% above a cell fails that cell alone (and not its ordering: 0.107 x 1.26 = 0.135
         // stays above the StarPoly's 0.063 and the CVC's 0.090).
         let high = measured(|m| m.table2[0][0].0 = Some(0.107 * 1.26));

@@ -55,6 +55,12 @@ pub fn frame_steps(scenario: &Scenario) -> usize {
     Cadence::new(scenario).frame_steps
 }
 
+/// Each perception frame's index and step.
+pub fn perception_frames(scenario: &Scenario) -> impl Iterator<Item = (usize, usize)> {
+    let cadence = Cadence::new(scenario);
+    (0..cadence.n_frames).map(move |frame_idx| (frame_idx, frame_idx * cadence.frame_steps))
+}
+
 /// The frames of one episode, named `{name}/ep{episode}/t{time}`, and what perception
 /// counted. Each frame's detections draw from their own stream, keyed by the episode's seed
 /// and index and `perception/{frame}`.

@@ -42,6 +42,7 @@ pub mod paper;
 mod plan;
 mod run;
 pub mod search;
+pub mod starpoly_data;
 
 pub use error::RunError;
 pub use plan::check;

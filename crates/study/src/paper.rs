@@ -27,10 +27,10 @@ const fn row(preset: &'static str, shape: ShapeKind, msde: [f64; 4]) -> Table2Ro
 pub const TABLE2: [Table2Row; 6] = [
     row("pvrcnn-like", ShapeKind::Box, [0.107, 0.108, 0.140, 0.207]),
     row("pvrcnn-like", ShapeKind::Cvc, [0.090, 0.087, 0.155, 0.266]),
-    row("pvrcnn-like", ShapeKind::Starpoly, [0.063, 0.064, 0.086, 0.152]),
+    row("pvrcnn-like", ShapeKind::StarpolyOracle, [0.063, 0.064, 0.086, 0.152]),
     row("gt-box", ShapeKind::Box, [0.059, 0.070, 0.094, 0.132]),
     row("gt-box", ShapeKind::Cvc, [0.083, 0.076, 0.142, 0.235]),
-    row("gt-box", ShapeKind::Starpoly, [0.046, 0.053, 0.068, 0.105]),
+    row("gt-box", ShapeKind::StarpolyOracle, [0.046, 0.053, 0.068, 0.105]),
 ];
 
 /// The paper's Table 1 (section 4.2, PV-RCNN's collision cases pooled over t): IoU mean,

@@ -99,7 +99,7 @@ pub fn loss(cells: &[Cells]) -> f64 {
         rows.iter().position(|&k| TABLE2[k].preset == preset && TABLE2[k].shape == shape)
     };
     if let (Some(star), Some(bbox)) =
-        (row("pvrcnn-like", ShapeKind::Starpoly), row("pvrcnn-like", ShapeKind::Box))
+        (row("pvrcnn-like", ShapeKind::StarpolyOracle), row("pvrcnn-like", ShapeKind::Box))
     {
         for ((s, _), (b, _)) in cells[star].iter().zip(&cells[bbox]) {
             if let (Some(s), Some(b)) = (s, b) {

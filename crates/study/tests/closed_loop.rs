@@ -116,7 +116,7 @@ mod study {
     use egolab_study::{RunError, RunOptions, run};
 
     fn configurations() -> Vec<Configuration> {
-        [("gt-box", ShapeKind::Box), ("pvrcnn-like", ShapeKind::Starpoly)]
+        [("gt-box", ShapeKind::Box), ("pvrcnn-like", ShapeKind::StarpolyOracle)]
             .map(|(preset, shape)| Configuration { preset: preset.into(), shape })
             .to_vec()
     }
@@ -197,7 +197,7 @@ vehicle = { type = "sedan", length = 4.7, width = 1.9 }
 drive = { route = ["street"], s = 20.0, speed = 8.0 }
 planner = { path_margin = 0.1 }
 [perception]
-model.detector = { preset = "shrunk", shape = "starpoly" }
+model.detector = { preset = "shrunk", shape = "starpoly-oracle" }
 [[objects]]
 id = "van"
 vehicle = { type = "van", length = 5.2, width = 2.0 }

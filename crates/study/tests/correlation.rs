@@ -20,7 +20,7 @@ fn file() -> ScenarioFile {
 fn configurations() -> Vec<Configuration> {
     [
         ("pvrcnn-like", ShapeKind::Box),
-        ("pvrcnn-like", ShapeKind::Starpoly),
+        ("pvrcnn-like", ShapeKind::StarpolyOracle),
         ("gt-box", ShapeKind::Cvc),
     ]
     .map(|(preset, shape)| Configuration { preset: preset.into(), shape })

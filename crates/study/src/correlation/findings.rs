@@ -280,12 +280,14 @@ fn pairs_by_t(study: &Study, idx: usize) -> BTreeMap<TimeKey, u64> {
 /// Fig. 7-8: StarPoly ahead of box and CVC on SDE-APD at every t up to the horizon, per preset;
 /// a time with fewer than [`MIN_CASES`] known pairs in one of the three is not compared.
 fn starpoly_ahead(study: &Study, tables: &Tables, out: &mut Vec<String>) {
-    for preset in PRESETS {
+    for (preset, star) in PRESETS
+        .iter()
+        .flat_map(|p| [ShapeKind::StarpolyLearned, ShapeKind::StarpolyOracle].map(|s| (*p, s)))
+    {
         let idx = |shape: ShapeKind| {
             study.configurations.iter().position(|c| c.preset == preset && c.shape == shape)
         };
-        let (Some(b), Some(c), Some(s)) =
-            (idx(ShapeKind::Box), idx(ShapeKind::Cvc), idx(ShapeKind::Starpoly))
+        let (Some(b), Some(c), Some(s)) = (idx(ShapeKind::Box), idx(ShapeKind::Cvc), idx(star))
         else {
             continue;
         };
@@ -320,7 +322,8 @@ fn starpoly_ahead(study: &Study, tables: &Tables, out: &mut Vec<String>) {
             verdict(ahead == compared).to_owned()
         };
         out.push(format!(
-            "SDE-APD@t of {preset}: StarPoly is ahead of both box and CVC at {ahead} of {compared} times{}{}{}; the paper's finding (ahead at every t): {conclusion}.",
+            "SDE-APD@t of {preset}: {} is ahead of both box and CVC at {ahead} of {compared} times{}{}{}; the paper's finding (ahead at every t): {conclusion}.",
+            shape_name(star),
             if behind_at.is_empty() { String::new() } else { format!(" (not at t = {} s)", behind_at.join(", ")) },
             if compared > 0 { format!(", each with at least {fewest} known pairs") } else { String::new() },
             if thin > 0 { format!(" ({thin} times with fewer than {MIN_CASES} pairs not compared)") } else { String::new() },
@@ -357,9 +360,12 @@ fn table2_orderings(study: &Study, out: &mut Vec<String>) {
     for (bucket, [lo, hi]) in BUCKETS.iter().enumerate() {
         let range = format!("[{lo}, {hi}) m");
         let p = |shape| cell(&preset, shape, bucket);
-        let (b, c, s) = (p(ShapeKind::Box), p(ShapeKind::Cvc), p(ShapeKind::Starpoly));
-        judge(format!("StarPoly < box in {range}"), s, b);
-        judge(format!("StarPoly < CVC in {range}"), s, c);
+        let (b, c, s) = (p(ShapeKind::Box), p(ShapeKind::Cvc), p(ShapeKind::StarpolyOracle));
+        judge(format!("StarPoly oracle < box in {range}"), s, b);
+        judge(format!("StarPoly oracle < CVC in {range}"), s, c);
+        let l = p(ShapeKind::StarpolyLearned);
+        judge(format!("StarPoly learned < box in {range}"), l, b);
+        judge(format!("StarPoly learned < CVC in {range}"), l, c);
         if bucket < 2 {
             judge(format!("CVC < box in {range}"), c, b);
         } else {

@@ -43,8 +43,10 @@ use std::collections::BTreeMap;
 pub const PRESETS: [&str; 5] =
     ["pvrcnn-like", "pointpillars-like", "mvf-like", "mvf-5frame-like", "gt-box"];
 
-/// The shape representations of the default study (paper Sec. 4).
-pub const SHAPES: [ShapeKind; 3] = [ShapeKind::Box, ShapeKind::Cvc, ShapeKind::Starpoly];
+/// The shape representations of the default study (paper Sec. 4): the box, the CVC, the
+/// learned StarPoly and the oracle's.
+pub const SHAPES: [ShapeKind; 4] =
+    [ShapeKind::Box, ShapeKind::Cvc, ShapeKind::StarpolyLearned, ShapeKind::StarpolyOracle];
 
 /// The supplement's sweeps: defined beside the expectations that can name their rows.
 pub use egolab_scenario::{BETAS, DELTAS};
@@ -70,8 +72,9 @@ pub fn shape_name(shape: ShapeKind) -> &'static str {
     match shape {
         ShapeKind::Box => "box",
         ShapeKind::Cvc => "CVC",
-        ShapeKind::Starpoly => "StarPoly",
+        ShapeKind::StarpolyOracle => "StarPoly oracle",
         ShapeKind::StarpolyFit => "StarPoly fit",
+        ShapeKind::StarpolyLearned => "StarPoly learned",
     }
 }
 

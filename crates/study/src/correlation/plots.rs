@@ -5,7 +5,7 @@
 use super::breakdown::NEAR_M;
 use super::report::ReportError;
 use super::tables::Tables;
-use super::{BETAS, DELTAS, Histogram, PRESETS, Study, shape_name};
+use super::{BETAS, DELTAS, Histogram, PRESETS, SHAPES, Study, shape_name};
 use egolab_scenario::BUCKETS;
 use egolab_scenario::ShapeKind;
 use plotters::coord::Shift;
@@ -321,7 +321,7 @@ fn fig7(study: &Study, tables: &Tables, t_max: f64) -> Result<Option<Figure>, Re
     }
     render(
         "fig7_sde_apd_by_t",
-        "Fig. 7-8: SDE-APD@t of box, CVC and StarPoly for each detector preset.".into(),
+        "Fig. 7-8: SDE-APD@t of box, CVC and StarPoly (learned and oracle) for each detector preset.".into(),
         grid(panels.len()),
         &panels,
     )
@@ -345,7 +345,7 @@ fn fig4(study: &Study, tables: &Tables, t_max: f64) -> Result<Option<Figure>, Re
     }
     render(
         "fig4_near_msde_by_t",
-        format!("Fig. 4: mSDE@t of box, CVC and StarPoly over the objects within {NEAR_M} m of the ego at t = 0, for each detector preset."),
+        format!("Fig. 4: mSDE@t of box, CVC and StarPoly (learned and oracle) over the objects within {NEAR_M} m of the ego at t = 0, for each detector preset."),
         grid(panels.len()),
         &panels,
     )
@@ -368,7 +368,7 @@ fn shape_panels(
 ) -> Vec<Panel> {
     let mut panels = Vec::new();
     for preset in PRESETS {
-        let lines: Vec<Line> = [ShapeKind::Box, ShapeKind::Cvc, ShapeKind::Starpoly]
+        let lines: Vec<Line> = SHAPES
             .iter()
             .enumerate()
             .filter_map(|(k, shape)| {

@@ -9,8 +9,7 @@ use super::plots::figures;
 use super::stats::CollisionSums;
 use super::stats::RESAMPLES;
 use super::tables::{Cell, ClosedLoopTables, Table, Tables, bootstrap_seed};
-use super::{Study, TimeKey, shape_name};
-use egolab_scenario::ShapeKind;
+use super::{SHAPES, Study, TimeKey, shape_name};
 use serde::Serialize;
 use serde_json::value::RawValue;
 use std::collections::BTreeMap;
@@ -424,7 +423,7 @@ fn group_summary<K: Copy + Ord>(
 /// the pair-times behind each.
 fn fig4_section(s: &mut String, study: &Study, tables: &Tables) {
     let preset = &study.configurations[0].preset;
-    let shapes: Vec<(usize, &'static str)> = [ShapeKind::Box, ShapeKind::Cvc, ShapeKind::Starpoly]
+    let shapes: Vec<(usize, &'static str)> = SHAPES
         .into_iter()
         .filter_map(|shape| {
             study
