@@ -90,4 +90,25 @@ fn bad_models_and_foreign_outputs_are_refused() {
     assert!(stderr.contains("notes.txt") && stderr.contains("safetensors"), "{stderr}");
     let sizes = egolab(&dir, &["starpoly", "train", "--encoder", "0", "--out", "m.safetensors"]);
     assert_eq!(sizes.status.code(), Some(2), "{}", text(&sizes).1);
+    // A preset that does not exist is bad input (2), named, not a bug (3); nothing is written.
+    let scenario = root().join("scenarios/cut-in.toml");
+    let preset = egolab(
+        &dir,
+        &[
+            "starpoly",
+            "train",
+            "--scenarios",
+            scenario.to_str().unwrap(),
+            "--preset",
+            "nope",
+            "--episodes",
+            "1",
+            "--out",
+            "m.safetensors",
+        ],
+    );
+    let (_, stderr) = text(&preset);
+    assert_eq!(preset.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("nope") && !stderr.contains("a bug in egolab"), "{stderr}");
+    assert!(!dir.join("m.safetensors").exists());
 }

@@ -65,7 +65,8 @@ fn gather(
             .context("starting the thread pool")?
             .install(run),
         None => run(),
-    }?;
+    }
+    .map_err(crate::run::unwrap_scenario)?;
     bar.finish_and_clear();
     Ok(out)
 }
