@@ -3,7 +3,9 @@
 
 mod support;
 
+mod av2_oracle;
 mod check;
+mod cli_datasets;
 mod cli_eval;
 mod cli_run;
 mod cli_starpoly;
@@ -15,8 +17,10 @@ mod hostile_input;
 mod iou_oracle;
 mod metric_behaviour;
 mod metrics_oracle;
+mod nuscenes_oracle;
 mod out_paths;
 mod recording;
 mod scenario_library;
 mod schema;
 mod tidy;
+mod waymo_oracle;

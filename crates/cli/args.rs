@@ -9,7 +9,9 @@ use std::path::PathBuf;
 /// Egocentric metrics of 3D object detection (Deng et al., NeurIPS 2021): support distance
 /// error (SDE, SDE@t), SDE-AP and SDE-APD next to IoU-AP, and collision detection accuracy.
 #[derive(Debug, Parser)]
-#[command(name = "egolab", version, about, long_about = None, propagate_version = true)]
+// `--version` is the program's only (not propagated): `eval --format nuscenes --version
+// v1.0-mini` names the data set's version, as the devkit's `NuScenes(version=...)` does.
+#[command(name = "egolab", version, about, long_about = None)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
@@ -30,6 +32,15 @@ pub enum Command {
     /// Exit code 2 for a file that breaks the format, with every problem listed by frame,
     /// object and field.
     Eval(EvalArgs),
+    /// Read a data set's own detection files and write them as egolab.frames/1.
+    ///
+    /// Waymo Objects protos, nuScenes tables and results, Argoverse 2 feather files or KITTI
+    /// label text (docs/formats.md: what is read, every coordinate transform, what egolab
+    /// cannot know): every box moved into the ego frame of its frame, the ego's and each
+    /// object's future poses at the evaluation times where the files give poses. `egolab eval
+    /// --format F` with the same flags scores exactly this file. Exit code 2 for a bad file,
+    /// located by record or row and field; nothing is written then.
+    Convert(ConvertArgs),
     /// Simulate a scenario file and score what its perception model saw.
     ///
     /// Writes three files into DIR: frames.json (egolab.frames/1: every perception frame of
@@ -347,8 +358,11 @@ fn parse_shape(text: &str) -> Result<egolab_scenario::ShapeKind, String> {
 
 #[derive(Debug, Args)]
 pub struct EvalArgs {
-    /// The frames file ("-" for standard input).
-    pub frames: PathBuf,
+    /// The frames file ("-" for standard input); not with --format.
+    #[arg(required_unless_present = "format", conflicts_with = "format")]
+    pub frames: Option<PathBuf>,
+    #[command(flatten)]
+    pub dataset: DatasetArgs,
     /// Print egolab.metrics/1 JSON instead of the summary table.
     #[arg(long)]
     pub json: bool,
@@ -623,5 +637,121 @@ fn positive(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
         Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
         _ => Err(format!("{text:?} is not a positive number")),
+    }
+}
+
+#[derive(Debug, Args)]
+pub struct ConvertArgs {
+    #[command(flatten)]
+    pub dataset: DatasetArgs,
+    /// The frames file to write (atomically: a temporary file, then a rename; "-": stdout).
+    #[arg(long, value_name = "FILE", required = true)]
+    pub out: PathBuf,
+    /// Replace what is at the output path even if egolab did not write it.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// The data sets `--format` reads (docs/formats.md).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum DatasetFormat {
+    /// Waymo Open Dataset v1 Objects protos: --gt, --pred, optional --poses.
+    Waymo,
+    /// nuScenes v1.0 tables and a results JSON: --dataroot, --version, --split, --results.
+    Nuscenes,
+    /// Argoverse 2 feather files: --annotations, --detections.
+    Av2,
+    /// KITTI object label text: --labels, --results.
+    Kitti,
+}
+
+/// Waymo's difficulty levels (docs/formats.md, "Waymo").
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum DifficultyArg {
+    /// LEVEL_1 ground truths only (LEVEL_2 ones are dropped, not "don't care").
+    #[value(name = "level-1")]
+    Level1,
+    /// Every ground truth (Waymo's headline breakdown).
+    #[value(name = "level-2")]
+    Level2,
+}
+
+/// A data set's files and how they become frames: `egolab eval --format` and `egolab convert`.
+#[derive(Debug, Args)]
+pub struct DatasetArgs {
+    /// Read a data set's own files instead of an egolab.frames/1 file.
+    #[arg(long, value_enum, value_name = "FORMAT")]
+    pub format: Option<DatasetFormat>,
+    /// Waymo: the ground-truth Objects file.
+    #[arg(long, value_name = "GT.bin", help_heading = "Waymo (--format waymo)")]
+    pub gt: Option<PathBuf>,
+    /// Waymo: the prediction Objects files (their objects pooled).
+    #[arg(long, value_name = "PRED.bin", num_args = 1.., help_heading = "Waymo (--format waymo)")]
+    pub pred: Vec<PathBuf>,
+    /// Waymo: the frames' vehicle poses, a CSV with the header
+    /// context_name,frame_timestamp_micros,x,y,heading (docs/formats.md). Without it only
+    /// t = 0 is evaluated.
+    #[arg(long, value_name = "CSV", help_heading = "Waymo (--format waymo)")]
+    pub poses: Option<PathBuf>,
+    /// Waymo: which ground truths count.
+    #[arg(long, value_enum, value_name = "LEVEL", help_heading = "Waymo (--format waymo)")]
+    pub difficulty: Option<DifficultyArg>,
+    /// nuScenes: the data root, holding one folder per version.
+    #[arg(long, value_name = "DIR", help_heading = "nuScenes (--format nuscenes)")]
+    pub dataroot: Option<PathBuf>,
+    /// nuScenes: the version folder [default: v1.0-trainval].
+    #[arg(long, value_name = "VERSION", help_heading = "nuScenes (--format nuscenes)")]
+    pub version: Option<String>,
+    /// nuScenes: the scenes evaluated: "results" (those the results name), "all", or a file of
+    /// scene names, one per line [default: results].
+    #[arg(long, value_name = "SPLIT", help_heading = "nuScenes (--format nuscenes)")]
+    pub split: Option<String>,
+    /// nuScenes: the devkit's filters that apply, comma-separated from classes, range and
+    /// points, or "none" [default: classes,range,points].
+    #[arg(long, value_name = "LIST", help_heading = "nuScenes (--format nuscenes)")]
+    pub filters: Option<String>,
+    /// nuScenes: the results JSON; KITTI: the folder of result files.
+    #[arg(long, value_name = "PATH", help_heading = "nuScenes and KITTI")]
+    pub results: Option<PathBuf>,
+    /// Argoverse 2: an annotations feather file, a log folder, or a folder of log folders.
+    #[arg(long, value_name = "PATH", help_heading = "Argoverse 2 (--format av2)")]
+    pub annotations: Option<PathBuf>,
+    /// Argoverse 2: the detections feather file.
+    #[arg(long, value_name = "FILE", help_heading = "Argoverse 2 (--format av2)")]
+    pub detections: Option<PathBuf>,
+    /// KITTI: the folder of label files.
+    #[arg(long, value_name = "DIR", help_heading = "KITTI (--format kitti)")]
+    pub labels: Option<PathBuf>,
+    /// Spacing of the evaluation times, seconds [default: 0.5].
+    #[arg(long, value_name = "S", value_parser = positive, help_heading = "Data sets: frames")]
+    pub dt: Option<f64>,
+    /// The last evaluation time, seconds [default: 10].
+    #[arg(long, value_name = "S", value_parser = parse_tolerance, help_heading = "Data sets: frames")]
+    pub horizon: Option<f64>,
+    /// The ego's length, metres [default: the data set's car, docs/formats.md].
+    #[arg(long, value_name = "M", value_parser = parse_tolerance, help_heading = "Data sets: frames")]
+    pub ego_length: Option<f64>,
+    /// The ego's width, metres [default: the data set's car].
+    #[arg(long, value_name = "M", value_parser = parse_tolerance, help_heading = "Data sets: frames")]
+    pub ego_width: Option<f64>,
+    /// How far the ego box's centre lies ahead of the data set's vehicle origin, metres
+    /// [default: the data set's car].
+    #[arg(long, value_name = "M", value_parser = finite, allow_hyphen_values = true, help_heading = "Data sets: frames")]
+    pub ego_ahead: Option<f64>,
+}
+
+impl DatasetArgs {
+    /// The `--format` value as typed.
+    pub fn format_name(&self) -> String {
+        self.format
+            .and_then(|f| f.to_possible_value())
+            .map_or_else(String::new, |v| v.get_name().to_owned())
+    }
+}
+
+fn finite(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        _ => Err(format!("expected a finite number, found {text:?}")),
     }
 }

@@ -8,6 +8,7 @@ use egolab_frames::{NamedPair, read_frames_with};
 use egolab_metrics::{
     CollisionTruth, Config, DistanceBucket, Evaluation, Frame, Interp, IouRegion,
 };
+use rayon::prelude::*;
 use std::io::Read;
 use std::path::Path;
 
@@ -110,23 +111,42 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
         };
         (one, count, named)
     };
-    stream_frames(
-        &args.frames,
-        args.jobs.map(|n| n as usize),
-        evaluate_frame,
-        |(one, count, named)| {
-            evaluation.merge(&one).expect("same config");
-            n_pairs += count;
-            pairs.extend(named);
-        },
-    )?;
+    let mut consume = |(one, count, named): (Evaluation, usize, Vec<NamedPair>)| {
+        evaluation.merge(&one).expect("same config");
+        n_pairs += count;
+        pairs.extend(named);
+    };
+    let jobs = args.jobs.map(|n| n as usize);
+    let source = match (&args.frames, crate::dataset::read(&args.dataset)?) {
+        (_, Some(frames)) => {
+            let note = crate::dataset::note(&frames);
+            if let (Some(note), true) = (note, args.json) {
+                eprintln!("egolab: note: {note}");
+            }
+            // In memory already: evaluated in parallel, merged in order, as a file's frames.
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads(jobs)).build()?;
+            let evaluated: Vec<_> =
+                pool.install(|| frames.into_par_iter().map(evaluate_frame).collect());
+            evaluated.into_iter().for_each(&mut consume);
+            let source = format!("--format {}", args.dataset.format_name());
+            match note {
+                Some(note) => format!("{source}\n({note})"),
+                None => source,
+            }
+        }
+        (Some(path), None) => {
+            stream_frames(path, jobs, evaluate_frame, consume)?;
+            path.display().to_string()
+        }
+        (None, None) => unreachable!("clap requires FRAMES without --format"),
+    };
     let report = evaluation.finish();
     if args.json {
         output::emit(target, |out| {
             egolab_frames::write_metrics_json(out, &config, &report, &pairs)
         })?;
     } else {
-        let text = summary::render(&args.frames, &report, n_pairs);
+        let text = summary::render(&source, &report, n_pairs);
         output::emit(target, |out| out.write_all(text.as_bytes()))?;
     }
     Ok(exit::OK)

@@ -45,6 +45,13 @@ pub fn code(err: &anyhow::Error) -> u8 {
                 )
             )
             || matches!(
+                cause.downcast_ref::<egolab_datasets::DatasetError>(),
+                Some(
+                    egolab_datasets::DatasetError::Invalid { .. }
+                        | egolab_datasets::DatasetError::Usage(_)
+                )
+            )
+            || matches!(
                 cause.downcast_ref::<egolab_study::RunError>(),
                 Some(
                     egolab_study::RunError::NoSuchEpisode { .. }

@@ -3,6 +3,7 @@
 
 mod args;
 mod check;
+mod dataset;
 mod eval;
 mod exit;
 mod output;
@@ -38,6 +39,7 @@ fn main() -> ExitCode {
 fn run(cli: Cli) -> anyhow::Result<u8> {
     match cli.command {
         Command::Eval(args) => eval::eval(&args),
+        Command::Convert(args) => dataset::convert(&args),
         Command::Run(args) => run::run(&args),
         Command::Study(args) => study::study(&args),
         Command::Check(args) => check::check(&args),

@@ -46,6 +46,8 @@ pub const STARPOLY_MODEL: FileKind = FileKind(&[egolab_starnet::FORMAT.as_bytes(
 /// `egolab starpoly train --report`.
 pub const STARPOLY_TRAINING: FolderKind =
     FolderKind { names: &["report.md", "curve.csv"], endings: &[] };
+/// `egolab convert`: serde_json's pretty layout of an `egolab.frames/1` document's opening.
+pub const FRAMES: FileKind = FileKind(&[b"{\n  \"format\": \"egolab.frames/1\",\n  \"frames\": ["]);
 /// `egolab run --out` (with a recording `--record DIR/NAME.mcap` inside it).
 pub const RUN: FolderKind = FolderKind {
     names: &["frames.json", "metrics.json", "summary.md", "outcomes.json"],

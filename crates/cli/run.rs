@@ -264,7 +264,7 @@ fn render(scenario: &Path, frames_path: &Path, out: &RunOutput) -> String {
         s.push('\n');
     }
     let _ = writeln!(s, "## Metrics\n\n```text");
-    s.push_str(&summary::render(frames_path, &out.report, out.pairs.len()));
+    s.push_str(&summary::render(&frames_path.display().to_string(), &out.report, out.pairs.len()));
     let _ = writeln!(s, "```");
     s
 }

@@ -2,7 +2,6 @@
 
 use egolab_metrics::Report;
 use std::fmt::Write;
-use std::path::Path;
 
 fn num(v: Option<f64>) -> String {
     v.map_or_else(|| "undefined".to_owned(), |x| format!("{x:.4}"))
@@ -22,9 +21,9 @@ fn share(n: usize, total: usize) -> String {
 
 /// The summary table: AP metrics, per-time metrics, buckets, Table 1, SDE composition and
 /// classes. Fixed precision, so that the text is stable.
-pub fn render(path: &Path, r: &Report, n_pairs: usize) -> String {
+pub fn render(source: &str, r: &Report, n_pairs: usize) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "egolab eval {}", path.display());
+    let _ = writeln!(s, "egolab eval {source}");
     let _ = writeln!(
         s,
         "{} frames, {} ground truths, {} detections, {} known pairs\n",
