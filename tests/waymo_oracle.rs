@@ -83,8 +83,8 @@ fn iou_ap_per_class_is_the_official_ops_up_to_matching_and_sampling() {
     for (level, flag) in [("LEVEL_2", "level-2"), ("LEVEL_1", "level-1")] {
         let (at_07, at_05) = (egolab_ap("0.7", flag), egolab_ap("0.5", flag));
         for (class, ours) in [("vehicle", &at_07), ("pedestrian", &at_05), ("sign", &at_05)] {
-            let official = theirs["official"][class][level].as_f64().unwrap();
-            let score_first = theirs["score_first"][class][level].as_f64().unwrap();
+            let official = theirs["official"][class][level]["ap"].as_f64().unwrap();
+            let score_first = theirs["score_first"][class][level]["ap"].as_f64().unwrap();
             let mine = ours[class]["iou_ap"].as_f64().unwrap();
             table += &format!("{class} {level} {official:.4} {score_first:.4} {mine:.4}\n");
             if level == "LEVEL_2" {
@@ -100,8 +100,105 @@ fn iou_ap_per_class_is_the_official_ops_up_to_matching_and_sampling() {
             }
         }
         // No cyclist in the files: the op says 0, egolab has no such class (undefined).
-        assert_eq!(theirs["official"]["cyclist"][level], 0.0);
+        assert_eq!(theirs["official"]["cyclist"][level]["ap"], 0.0);
         assert!(at_05.get("cyclist").is_none());
     }
     eprintln!("{table}");
+}
+
+/// `--metrics waymo`: Waymo's own AP and APH, per type and per type and range, at both
+/// levels, equal to the op's (same configuration: Hungarian matching, 101 cutoffs, TYPE_2D)
+/// within 1e-4, on its test files and on generated pairs (tests/oracles/waymo_ap.py
+/// --generate: close objects, LEVEL_2 labels, flipped headings, duplicates, wrong types).
+#[test]
+fn waymo_ap_and_aph_equal_the_official_ops() {
+    let dir = crate::support::scratch("waymo-metrics");
+    let mut pairs = vec![(peer("fake_ground_truths.bin"), peer("fake_predictions.bin"))];
+    for seed in [1, 2, 3] {
+        let (gt, pred) = (dir.join(format!("gt{seed}.bin")), dir.join(format!("pred{seed}.bin")));
+        let out = Command::new(waymo_python())
+            .arg(root().join("tests/oracles/waymo_ap.py"))
+            .args(["--generate", &seed.to_string()])
+            .args([&gt, &pred])
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", text(&out).1);
+        pairs.push((gt.display().to_string(), pred.display().to_string()));
+    }
+    let mut compared = 0;
+    for (gt, pred) in &pairs {
+        let out = Command::new(waymo_python())
+            .arg(root().join("tests/oracles/waymo_ap.py"))
+            .args([gt, pred])
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", text(&out).1);
+        let theirs: Value = serde_json::from_slice(&out.stdout).unwrap();
+        let theirs = &theirs["official"];
+        let args = [
+            "eval",
+            "--format",
+            "waymo",
+            "--gt",
+            gt,
+            "--pred",
+            pred,
+            "--metrics",
+            "waymo",
+            "--json",
+        ];
+        let out = egolab(root(), &args);
+        assert!(out.status.success(), "{}", text(&out).1);
+        let m: Value = serde_json::from_slice(&out.stdout).unwrap();
+        let mine = &m["waymo"];
+        let close = |a: &Value, b: &Value, what: &str| {
+            let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
+            assert!((a - b).abs() <= 1e-4, "{gt} {what}: egolab {a}, the op {b}");
+        };
+        for class in ["vehicle", "pedestrian", "sign", "cyclist"] {
+            for level in ["LEVEL_1", "LEVEL_2"] {
+                for metric in ["ap", "aph"] {
+                    let what = format!("{class} {level} {metric}");
+                    close(
+                        &mine["by_class"][class][level][metric],
+                        &theirs[class][level][metric],
+                        &what,
+                    );
+                    for range in ["[0, 30)", "[30, 50)", "[50, +inf)"] {
+                        let (a, b) = (
+                            &mine["by_range"][class][range][level],
+                            &theirs["range"][class][range][level],
+                        );
+                        close(&a[metric], &b[metric], &format!("{what} {range}"));
+                        compared += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert_eq!(compared, 4 * 4 * 2 * 2 * 3);
+    // The summary's own table, one row per type and per type and range, and the same
+    // numbers at one thread and at two.
+    let (gt, pred) = &pairs[0];
+    let run = |jobs: &str| {
+        let args = [
+            "eval",
+            "--format",
+            "waymo",
+            "--gt",
+            gt,
+            "--pred",
+            pred,
+            "--metrics",
+            "all",
+            "--jobs",
+            jobs,
+        ];
+        egolab(root(), &args).stdout
+    };
+    let (one, two) = (run("1"), run("2"));
+    assert_eq!(one, two);
+    let summary = String::from_utf8(one).unwrap();
+    assert!(summary.contains("Waymo detection metrics"), "{summary}");
+    assert!(summary.lines().any(|l| l.starts_with("vehicle [50, +inf)")), "{summary}");
 }

@@ -378,8 +378,38 @@ pub struct EvalArgs {
     /// byte for byte, for any number.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub jobs: Option<u32>,
+    /// Metric families to report, comma-separated: egocentric (SDE, SDE-AP/APD, IoU-AP/APD,
+    /// collisions: always reported, egolab.metrics/1 holds them), waymo (the Waymo Open
+    /// Dataset's AP and APH per type, range and difficulty level, as its official library
+    /// computes them with bird's-eye boxes: docs/metrics.md), all.
+    #[arg(
+        long,
+        value_enum,
+        value_delimiter = ',',
+        default_value = "egocentric",
+        value_name = "LIST"
+    )]
+    pub metrics: Vec<MetricFamily>,
     #[command(flatten)]
     pub metric: MetricArgs,
+}
+
+impl EvalArgs {
+    /// Whether `--metrics` asks for `family`.
+    pub fn metrics_include(&self, family: MetricFamily) -> bool {
+        self.metrics.iter().any(|m| *m == family || *m == MetricFamily::All)
+    }
+}
+
+/// A family of metrics (`--metrics`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum MetricFamily {
+    /// egolab's own (always reported).
+    Egocentric,
+    /// Waymo's AP and APH.
+    Waymo,
+    /// Every family.
+    All,
 }
 
 /// The metric settings; defaults are `egolab_metrics::Config::default()`, the spec's

@@ -4,7 +4,7 @@
 use crate::args::{ConvertArgs, DatasetArgs, DatasetFormat, DifficultyArg};
 use crate::exit::{self, BadInput};
 use crate::output;
-use egolab_datasets::{Input, Timing, av2, kitti, nuscenes, waymo};
+use egolab_datasets::{Dataset, Input, Timing, av2, kitti, nuscenes, waymo};
 use egolab_metrics::Frame;
 use std::path::PathBuf;
 
@@ -163,7 +163,7 @@ pub fn note(frames: &[Frame]) -> Option<&'static str> {
 }
 
 /// The frames of a data set's files, or `None` without `--format`.
-pub fn read(args: &DatasetArgs) -> anyhow::Result<Option<Vec<Frame>>> {
+pub fn read(args: &DatasetArgs) -> anyhow::Result<Option<Dataset>> {
     let Some(input) = input(args)? else { return Ok(None) };
     let defaults = Timing::default();
     let timing = Timing {
@@ -191,9 +191,15 @@ pub fn convert(args: &ConvertArgs) -> anyhow::Result<u8> {
         ));
     }
     let frames = read(&args.dataset)?.expect("--format was given");
-    if let Some(note) = note(&frames) {
+    if let Some(note) = note(&frames.frames) {
         eprintln!("egolab: note: {note}");
     }
+    if frames.levels.iter().flatten().any(|&level| level > 1) {
+        eprintln!(
+            "egolab: note: egolab.frames/1 has no difficulty level: the LEVEL_2 marks are not written (eval --format waymo --metrics waymo keeps them)"
+        );
+    }
+    let frames = frames.frames;
     output::emit(Some(target), |out| egolab_frames::write_frames_json(out, &frames))?;
     Ok(exit::OK)
 }

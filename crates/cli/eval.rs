@@ -1,6 +1,6 @@
 //! `egolab eval` and `egolab validate`.
 
-use crate::args::{CollisionTruthArg, EvalArgs, InterpArg, IouRegionArg, MetricArgs};
+use crate::args::{CollisionTruthArg, EvalArgs, InterpArg, IouRegionArg, MetricArgs, MetricFamily};
 use crate::exit::{self, BadInput};
 use crate::{output, summary};
 use anyhow::Context;
@@ -8,6 +8,7 @@ use egolab_frames::{NamedPair, read_frames_with};
 use egolab_metrics::{
     CollisionTruth, Config, DistanceBucket, Evaluation, Frame, Interp, IouRegion,
 };
+use egolab_official::{WaymoAccumulator, WaymoConfig};
 use rayon::prelude::*;
 use std::io::Read;
 use std::path::Path;
@@ -75,6 +76,10 @@ fn stream_frames<T: Send>(
         .with_context(|| format!("reading frames file {}", path.display()))
 }
 
+/// One frame's evaluations (egocentric, and Waymo's when asked for), its known pairs' count
+/// and, for the JSON output, the pairs.
+type Evaluated = (Evaluation, Option<WaymoAccumulator>, usize, Vec<NamedPair>);
+
 pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
     let target = args.out.as_deref().map(|path| output::Target {
         flag: "--out",
@@ -93,9 +98,16 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
     let mut n_pairs = 0;
     // Each frame is evaluated on its own, on any thread, into a one-frame evaluation; merged
     // in file order these equal, bit for bit, one evaluation of the whole file.
-    let evaluate_frame = |frame: Frame| {
+    let waymo_config = args.metrics_include(MetricFamily::Waymo).then(WaymoConfig::default);
+    let mut waymo = waymo_config.clone().map(WaymoAccumulator::new);
+    let evaluate_frame = |(frame, levels): (Frame, Option<Vec<u8>>)| {
         let mut one = Evaluation::new(config.clone()).expect("the config was validated");
         let results = one.add_frame(&frame);
+        let one_waymo = waymo_config.clone().map(|c| {
+            let mut w = WaymoAccumulator::new(c);
+            w.add_frame(&frame, levels.as_deref());
+            w
+        });
         let count = results.len();
         let named: Vec<NamedPair> = if args.json {
             results
@@ -109,25 +121,37 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
         } else {
             Vec::new()
         };
-        (one, count, named)
+        (one, one_waymo, count, named)
     };
-    let mut consume = |(one, count, named): (Evaluation, usize, Vec<NamedPair>)| {
+    let mut consume = |(one, one_waymo, count, named): Evaluated| {
         evaluation.merge(&one).expect("same config");
+        if let (Some(all), Some(one)) = (waymo.as_mut(), one_waymo.as_ref()) {
+            all.merge(one);
+        }
         n_pairs += count;
         pairs.extend(named);
     };
     let jobs = args.jobs.map(|n| n as usize);
     let source = match (&args.frames, crate::dataset::read(&args.dataset)?) {
-        (_, Some(frames)) => {
-            let note = crate::dataset::note(&frames);
+        (_, Some(dataset)) => {
+            let note = crate::dataset::note(&dataset.frames);
             if let (Some(note), true) = (note, args.json) {
                 eprintln!("egolab: note: {note}");
             }
-            // In memory already: evaluated in parallel, merged in order, as a file's frames.
+            // In memory already: evaluated in parallel, a chunk of frames at a time (so that
+            // only a chunk's one-frame evaluations wait to be merged), merged in order, as a
+            // file's frames are; each chunk's frames are dropped once evaluated.
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads(jobs)).build()?;
-            let evaluated: Vec<_> =
-                pool.install(|| frames.into_par_iter().map(evaluate_frame).collect());
-            evaluated.into_iter().for_each(&mut consume);
+            let mut inputs = dataset.frames.into_iter().zip(dataset.levels.into_iter().map(Some));
+            loop {
+                let chunk: Vec<_> = inputs.by_ref().take(1024).collect();
+                if chunk.is_empty() {
+                    break;
+                }
+                let evaluated: Vec<_> =
+                    pool.install(|| chunk.into_par_iter().map(evaluate_frame).collect());
+                evaluated.into_iter().for_each(&mut consume);
+            }
             let source = format!("--format {}", args.dataset.format_name());
             match note {
                 Some(note) => format!("{source}\n({note})"),
@@ -135,18 +159,23 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
             }
         }
         (Some(path), None) => {
-            stream_frames(path, jobs, evaluate_frame, consume)?;
+            stream_frames(path, jobs, |frame| evaluate_frame((frame, None)), consume)?;
             path.display().to_string()
         }
         (None, None) => unreachable!("clap requires FRAMES without --format"),
     };
     let report = evaluation.finish();
+    let waymo = waymo.map(|w| w.finish());
+    let waymo = waymo_config.as_ref().zip(waymo.as_ref());
     if args.json {
         output::emit(target, |out| {
-            egolab_frames::write_metrics_json(out, &config, &report, &pairs)
+            egolab_frames::write_metrics_json_with(out, &config, &report, &pairs, waymo)
         })?;
     } else {
-        let text = summary::render(&source, &report, n_pairs);
+        let mut text = summary::render(&source, &report, n_pairs);
+        if let Some((_, w)) = waymo {
+            text += &summary::render_waymo(w);
+        }
         output::emit(target, |out| out.write_all(text.as_bytes()))?;
     }
     Ok(exit::OK)

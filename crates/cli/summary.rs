@@ -116,3 +116,32 @@ pub fn render(source: &str, r: &Report, n_pairs: usize) -> String {
     }
     s
 }
+
+/// The Waymo metrics' table (`--metrics waymo`): AP and APH per type and level, then per
+/// range.
+pub fn render_waymo(w: &egolab_official::WaymoReport) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "\nWaymo detection metrics (bird's-eye boxes, Hungarian matching; docs/metrics.md)"
+    );
+    let _ = writeln!(
+        s,
+        "{:<24} {:>10} {:>10} {:>10} {:>10}",
+        "breakdown", "L1 AP", "L1 APH", "L2 AP", "L2 APH"
+    );
+    let row = |s: &mut String, name: String, m: &[egolab_official::waymo::LevelMetrics; 2]| {
+        let _ = writeln!(
+            s,
+            "{name:<24} {:>10.4} {:>10.4} {:>10.4} {:>10.4}",
+            m[0].ap, m[0].aph, m[1].ap, m[1].aph
+        );
+    };
+    for (class, m) in &w.by_class {
+        row(&mut s, (*class).to_owned(), m);
+    }
+    for (class, range, m) in &w.by_range {
+        row(&mut s, format!("{class} {range}"), m);
+    }
+    s
+}

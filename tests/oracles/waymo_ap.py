@@ -2,8 +2,11 @@
 
 Usage: waymo_ap.py GT.bin PRED.bin  ->  JSON on stdout:
   {"objects": {...counts...},
-   "official": {"vehicle": {"LEVEL_1": ap, "LEVEL_2": ap}, ...},
+   "official": {"vehicle": {"LEVEL_1": {"ap": .., "aph": ..}, "LEVEL_2": {..}}, ...,
+                "range": {"vehicle": {"[0, 30)": {"LEVEL_1": {..}, ..}, ..}, ..}},
    "score_first": {...}}
+       waymo_ap.py --generate SEED GT.bin PRED.bin  writes a generated pair (below).
+       waymo_ap.py --official-only GT.bin PRED.bin  the official configuration alone.
 
 "official" is the configuration of Waymo's own tools (`wod_detection_evaluator`'s default:
 Hungarian matching, score cutoffs 0, 0.01, ..., 0.99, 1) with bird's-eye boxes
@@ -19,8 +22,10 @@ is set and at most 5.
 """
 
 import json
+import math
 import os
 import sys
+import time
 
 os.environ.setdefault("TF_CPP_MIN_LOG_LEVEL", "3")
 
@@ -70,10 +75,11 @@ def arrays(objects, frame_ids, ground_truth):
 def config(matcher, cutoffs):
     """The op's config, as a message (the op takes it serialized)."""
     c = metrics_pb2.Config()
-    c.breakdown_generator_ids.append(breakdown_pb2.Breakdown.OBJECT_TYPE)
-    d = c.difficulties.add()
-    d.levels.append(label_pb2.Label.LEVEL_1)
-    d.levels.append(label_pb2.Label.LEVEL_2)
+    for generator in [breakdown_pb2.Breakdown.OBJECT_TYPE, breakdown_pb2.Breakdown.RANGE]:
+        c.breakdown_generator_ids.append(generator)
+        d = c.difficulties.add()
+        d.levels.append(label_pb2.Label.LEVEL_1)
+        d.levels.append(label_pb2.Label.LEVEL_2)
     c.matcher_type = matcher
     for thr in [0.0, 0.7, 0.5, 0.5, 0.5]:
         c.iou_thresholds.append(thr)
@@ -84,6 +90,7 @@ def config(matcher, cutoffs):
 
 
 def run(gt, pr, cfg):
+    start = time.perf_counter()
     out = py_metrics_ops.detection_metrics(
         prediction_bbox=pr["bbox"],
         prediction_type=pr["type"],
@@ -96,20 +103,84 @@ def run(gt, pr, cfg):
         ground_truth_difficulty=gt["level"],
         config=cfg.SerializeToString(),
     )
-    result = {}
+    print("the op: %.2f s" % (time.perf_counter() - start), file=sys.stderr)
+    result = {"range": {}}
     names = config_util_py.get_breakdown_names_from_config(cfg)
-    for value, name in zip(out[0].numpy(), names):
+    for ap, aph, name in zip(out[0].numpy(), out[1].numpy(), names):
+        values = {"ap": float(ap), "aph": float(aph)}
         for number, type_name in TYPES.items():
-            prefix = "OBJECT_TYPE_" + label_pb2.Label.Type.Name(number) + "_"
-            if name.startswith(prefix):
-                result.setdefault(type_name, {})[name[len(prefix):]] = float(value)
+            type_label = label_pb2.Label.Type.Name(number)
+            if name.startswith("OBJECT_TYPE_" + type_label + "_"):
+                level = name[len("OBJECT_TYPE_" + type_label + "_"):]
+                result.setdefault(type_name, {})[level] = values
+            if name.startswith("RANGE_" + type_label + "_"):
+                rest = name[len("RANGE_" + type_label + "_"):]
+                shard, level = rest.rsplit("_LEVEL_", 1)
+                result["range"].setdefault(type_name, {}).setdefault(shard, {})["LEVEL_" + level] = values
     return result
 
 
+def generate(seed, gt_path, pred_path):
+    """Frames of vehicles, pedestrians, signs and cyclists at 0 to 70 m, some of LEVEL_2
+    (by the level or by few points), detected with jittered boxes, headings (some flipped)
+    and scores, duplicates, misses and false positives; objects close together so that
+    matching has choices."""
+    import random
+
+    rng = random.Random(seed)
+    gts, pds = metrics_pb2.Objects(), metrics_pb2.Objects()
+    for f in range(30):
+        context, micros = "ctx-%d" % (f // 10), 1000000 + f * 100000
+        for k in range(rng.randint(5, 25)):
+            label_type = rng.choice([1, 1, 1, 2, 2, 3, 4])
+            size = {1: (4.5, 1.9), 2: (0.8, 0.8), 3: (0.6, 0.3), 4: (1.8, 0.7)}[label_type]
+            x, y = rng.uniform(-70, 70), rng.uniform(-40, 40)
+            if k > 0 and rng.random() < 0.3:  # next to the previous object
+                x, y = last[0] + rng.uniform(-2, 2), last[1] + rng.uniform(-2, 2)
+            last = (x, y)
+            heading = rng.uniform(-math.pi, math.pi)
+            o = gts.objects.add()
+            o.context_name, o.frame_timestamp_micros = context, micros
+            b = o.object.box
+            b.center_x, b.center_y, b.center_z = x, y, 1.0
+            b.length, b.width, b.height = size[0] * rng.uniform(0.8, 1.2), size[1] * rng.uniform(0.8, 1.2), 1.5
+            b.heading = heading
+            o.object.type = label_type
+            o.object.id = "%s-%d-%d" % (context, f, k)
+            o.object.detection_difficulty_level = rng.choice([0, 1, 1, 2])
+            o.object.num_lidar_points_in_box = rng.choice([2, 50, 300, 1000])
+            for _ in range(rng.choice([0, 1, 1, 1, 2])):
+                p = pds.objects.add()
+                p.context_name, p.frame_timestamp_micros = context, micros
+                q = p.object.box
+                q.center_x, q.center_y, q.center_z = x + rng.gauss(0, 0.12), y + rng.gauss(0, 0.12), 1.0
+                q.length, q.width, q.height = b.length * rng.uniform(0.85, 1.15), b.width * rng.uniform(0.85, 1.15), 1.5
+                q.heading = heading + rng.gauss(0, 0.2) + (math.pi if rng.random() < 0.1 else 0.0)
+                p.object.type = label_type if rng.random() < 0.95 else rng.choice([1, 2, 3, 4])
+                p.score = rng.random()
+        for _ in range(rng.randint(0, 5)):
+            p = pds.objects.add()
+            p.context_name, p.frame_timestamp_micros = context, micros
+            q = p.object.box
+            q.center_x, q.center_y, q.center_z = rng.uniform(-70, 70), rng.uniform(-40, 40), 1.0
+            q.length, q.width, q.height, q.heading = 4.0, 1.8, 1.5, rng.uniform(-math.pi, math.pi)
+            p.object.type = rng.choice([1, 2, 3, 4])
+            p.score = rng.random() * 0.5
+    with open(gt_path, "wb") as f:
+        f.write(gts.SerializeToString())
+    with open(pred_path, "wb") as f:
+        f.write(pds.SerializeToString())
+
+
 def main():
+    if sys.argv[1] == "--generate":
+        generate(int(sys.argv[2]), sys.argv[3], sys.argv[4])
+        return
+    official_only = sys.argv[1] == "--official-only"  # for timing the op alone
+    files = sys.argv[2:] if official_only else sys.argv[1:]
     frame_ids = {}
-    gt = arrays(read(sys.argv[1]), frame_ids, True)
-    pr = arrays(read(sys.argv[2]), frame_ids, False)
+    gt = arrays(read(files[0]), frame_ids, True)
+    pr = arrays(read(files[1]), frame_ids, False)
     scores = sorted({float(s) for s in pr["score"].numpy()})
     official = config(metrics_pb2.MatcherProto.TYPE_HUNGARIAN, [i * 0.01 for i in range(100)] + [1.0])
     score_first = config(metrics_pb2.MatcherProto.TYPE_SCORE_FIRST, scores)
@@ -117,7 +188,7 @@ def main():
         {
             "objects": {"ground_truths": gt["count"], "predictions": pr["count"], "predictions_in_nlz": pr["nlz_count"], "frames": len(frame_ids)},
             "official": run(gt, pr, official),
-            "score_first": run(gt, pr, score_first),
+            "score_first": None if official_only else run(gt, pr, score_first),
         },
         sys.stdout,
         indent=1,

@@ -213,6 +213,7 @@ pub fn read(input: &Input) -> Result<Vec<(PathBuf, Sequence)>, DatasetError> {
                 id: row.track.clone().unwrap_or_default(),
                 class: Some(row.category.clone()),
                 cuboid: row.cuboid(),
+                level: 1,
             });
         }
     }

@@ -162,6 +162,7 @@ pub fn read(input: &Input) -> Result<Vec<(PathBuf, Sequence)>, DatasetError> {
                 id: format!("{stem}/{}", k + 1),
                 class: Some(line.class),
                 cuboid: line.cuboid,
+                level: 1,
             })
             .collect();
         let result = input.results.join(label.file_name().unwrap_or_default());

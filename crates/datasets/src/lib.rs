@@ -57,8 +57,18 @@ impl Input {
     }
 }
 
+/// What was read: the frames, and what they cannot hold.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Dataset {
+    /// Every frame, sequence by sequence, each sequence's frames by time.
+    pub frames: Vec<Frame>,
+    /// `levels[i][j]`: the Waymo difficulty level (1 or 2) of frame `i`'s ground truth `j`;
+    /// 1 throughout for the formats without one.
+    pub levels: Vec<Vec<u8>>,
+}
+
 /// Every frame of `input`, sequence by sequence, each sequence's frames by time.
-pub fn read(input: &Input, timing: &Timing, ego: &EgoShape) -> Result<Vec<Frame>, DatasetError> {
+pub fn read(input: &Input, timing: &Timing, ego: &EgoShape) -> Result<Dataset, DatasetError> {
     if !(timing.dt_s.is_finite()
         && timing.dt_s > 0.0
         && timing.horizon_s.is_finite()
@@ -75,9 +85,14 @@ pub fn read(input: &Input, timing: &Timing, ego: &EgoShape) -> Result<Vec<Frame>
         Input::Av2(i) => av2::read(i)?,
         Input::Kitti(i) => kitti::read(i)?,
     };
-    let mut frames = Vec::new();
+    let mut dataset = Dataset { frames: Vec::new(), levels: Vec::new() };
     for (path, sequence) in &sequences {
-        frames.extend(timeline::frames(path, sequence, timing, ego)?);
+        dataset.frames.extend(timeline::frames(path, sequence, timing, ego)?);
+        // One frame per instant, its ground truths in the instant's order.
+        dataset.levels.extend(
+            sequence.instants.iter().map(|i| i.ground_truth.iter().map(|g| g.level).collect()),
+        );
     }
-    Ok(frames)
+    debug_assert_eq!(dataset.frames.len(), dataset.levels.len());
+    Ok(dataset)
 }

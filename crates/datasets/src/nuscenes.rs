@@ -470,6 +470,7 @@ pub fn read(input: &Input) -> Result<Vec<(PathBuf, Sequence)>, DatasetError> {
             id: row.instance_token,
             class: Some(class),
             cuboid: to_ego(ego, row.translation, row.size, q),
+            level: 1,
         });
         Ok(())
     })?;

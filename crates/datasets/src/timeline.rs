@@ -98,6 +98,9 @@ pub struct Labelled {
     pub class: Option<String>,
     /// Its box.
     pub cuboid: Cuboid,
+    /// Its Waymo difficulty level (1 or 2; 1 where the data set has none), which egolab's
+    /// frames do not hold: [`crate::Dataset::levels`].
+    pub level: u8,
 }
 
 /// A detection at one instant.
@@ -347,6 +350,7 @@ mod tests {
                         id: "car".into(),
                         class: None,
                         cuboid: cuboid(local.position.x, local.position.y, local.theta),
+                        level: 1,
                     }],
                     detections: vec![],
                 }
@@ -392,7 +396,12 @@ mod tests {
                 ground_truth: if k == 1 {
                     vec![]
                 } else {
-                    vec![Labelled { id: "a".into(), class: None, cuboid: cuboid(10.0, 0.0, 0.0) }]
+                    vec![Labelled {
+                        id: "a".into(),
+                        class: None,
+                        cuboid: cuboid(10.0, 0.0, 0.0),
+                        level: 1,
+                    }]
                 },
                 detections: vec![],
             })
@@ -416,6 +425,7 @@ mod tests {
                     id: "a".into(),
                     class: None,
                     cuboid: cuboid(1e-200, 0.0, 0.0),
+                    level: 1,
                 }],
                 detections: vec![],
             }],

@@ -398,6 +398,7 @@ pub fn read(input: &Input) -> Result<Vec<(PathBuf, Sequence)>, DatasetError> {
                 id,
                 class: Some(o.class.to_owned()),
                 cuboid: o.cuboid,
+                level: o.level,
             });
         }
     }

@@ -2,6 +2,7 @@
 //! the order of its example, undefined values as `null`, floats in shortest round-trip form.
 
 use egolab_metrics::{CollisionTruth, Config, Interp, IouRegion, PairResult, Report};
+use egolab_official::waymo::{CLASSES, LEVELS, WaymoConfig, WaymoReport};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -29,6 +30,57 @@ struct Output<'a> {
     collision: CollisionOut,
     #[serde(skip_serializing_if = "Option::is_none")]
     by_class: Option<BTreeMap<&'a str, ClassOut>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    waymo: Option<WaymoOut>,
+}
+
+/// `waymo` (`--metrics waymo`): docs/metrics.md.
+#[derive(Serialize)]
+struct WaymoOut {
+    config: WaymoConfigOut,
+    by_class: BTreeMap<&'static str, BTreeMap<&'static str, WaymoLevelOut>>,
+    by_range: BTreeMap<&'static str, BTreeMap<&'static str, BTreeMap<&'static str, WaymoLevelOut>>>,
+}
+
+#[derive(Serialize)]
+struct WaymoConfigOut {
+    iou_thresholds: BTreeMap<&'static str, f64>,
+    score_cutoffs: usize,
+    desired_recall_delta: f64,
+    box_type: &'static str,
+    matcher: &'static str,
+}
+
+#[derive(Serialize)]
+struct WaymoLevelOut {
+    ap: f64,
+    aph: f64,
+}
+
+fn waymo_out(config: &WaymoConfig, report: &WaymoReport) -> WaymoOut {
+    let levels =
+        |m: &[egolab_official::waymo::LevelMetrics; 2]| -> BTreeMap<&'static str, WaymoLevelOut> {
+            LEVELS
+                .iter()
+                .zip(m)
+                .map(|(l, m)| (*l, WaymoLevelOut { ap: m.ap, aph: m.aph }))
+                .collect()
+        };
+    let mut by_range: BTreeMap<&'static str, BTreeMap<&'static str, _>> = BTreeMap::new();
+    for (class, range, m) in &report.by_range {
+        by_range.entry(*class).or_default().insert(*range, levels(m));
+    }
+    WaymoOut {
+        config: WaymoConfigOut {
+            iou_thresholds: CLASSES.iter().copied().zip(config.iou_thresholds).collect(),
+            score_cutoffs: config.score_cutoffs.len(),
+            desired_recall_delta: f64::from(config.desired_recall_delta),
+            box_type: "TYPE_2D",
+            matcher: "TYPE_HUNGARIAN",
+        },
+        by_class: report.by_class.iter().map(|(c, m)| (*c, levels(m))).collect(),
+        by_range,
+    }
 }
 
 #[derive(Serialize)]
@@ -167,6 +219,18 @@ pub fn write_metrics_json(
     report: &Report,
     pairs: &[NamedPair],
 ) -> std::io::Result<()> {
+    write_metrics_json_with(out, config, report, pairs, None)
+}
+
+/// [`write_metrics_json`] with the other metric families asked for (`--metrics`): Waymo's,
+/// under the top-level key `waymo`.
+pub fn write_metrics_json_with(
+    out: &mut dyn Write,
+    config: &Config,
+    report: &Report,
+    pairs: &[NamedPair],
+    waymo: Option<(&WaymoConfig, &WaymoReport)>,
+) -> std::io::Result<()> {
     let output = Output {
         format: METRICS_FORMAT,
         config: config_out(config),
@@ -248,6 +312,7 @@ pub fn write_metrics_json(
                 })
                 .collect()
         }),
+        waymo: waymo.map(|(c, r)| waymo_out(c, r)),
     };
     serde_json::to_writer_pretty(&mut *out, &output).map_err(std::io::Error::from)?;
     out.write_all(b"\n")
