@@ -106,9 +106,9 @@ fn iou_ap_per_class_is_the_official_ops_up_to_matching_and_sampling() {
     eprintln!("{table}");
 }
 
-/// `--metrics waymo`: Waymo's own AP and APH, per type and per type and range, at both
-/// levels, equal to the op's (same configuration: Hungarian matching, 101 cutoffs, TYPE_2D)
-/// within 1e-4, on its test files and on generated pairs (tests/oracles/waymo_ap.py
+/// `--metrics waymo`: Waymo's own AP and APH, and LET-AP, LET-APH and LET-APL (the LET
+/// tool's settings), per type and per type and range, at both levels, equal to the op's (same
+/// configurations: Hungarian matching, 101 cutoffs, TYPE_2D) within 1e-4, on its test files and on generated pairs (tests/oracles/waymo_ap.py
 /// --generate: close objects, LEVEL_2 labels, flipped headings, duplicates, wrong types).
 #[test]
 fn waymo_ap_and_aph_equal_the_official_ops() {
@@ -134,7 +134,6 @@ fn waymo_ap_and_aph_equal_the_official_ops() {
             .unwrap();
         assert!(out.status.success(), "{}", text(&out).1);
         let theirs: Value = serde_json::from_slice(&out.stdout).unwrap();
-        let theirs = &theirs["official"];
         let args = [
             "eval",
             "--format",
@@ -150,33 +149,38 @@ fn waymo_ap_and_aph_equal_the_official_ops() {
         let out = egolab(root(), &args);
         assert!(out.status.success(), "{}", text(&out).1);
         let m: Value = serde_json::from_slice(&out.stdout).unwrap();
-        let mine = &m["waymo"];
         let close = |a: &Value, b: &Value, what: &str| {
             let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
             assert!((a - b).abs() <= 1e-4, "{gt} {what}: egolab {a}, the op {b}");
         };
-        for class in ["vehicle", "pedestrian", "sign", "cyclist"] {
-            for level in ["LEVEL_1", "LEVEL_2"] {
-                for metric in ["ap", "aph"] {
-                    let what = format!("{class} {level} {metric}");
-                    close(
-                        &mine["by_class"][class][level][metric],
-                        &theirs[class][level][metric],
-                        &what,
-                    );
-                    for range in ["[0, 30)", "[30, 50)", "[50, +inf)"] {
-                        let (a, b) = (
-                            &mine["by_range"][class][range][level],
-                            &theirs["range"][class][range][level],
+        // AP and APH; LET-AP, LET-APH and LET-APL.
+        for (op_key, key, metrics) in
+            [("official", "waymo", &["ap", "aph"][..]), ("let", "waymo_let", &["ap", "aph", "apl"])]
+        {
+            let (theirs, mine) = (&theirs[op_key], &m[key]);
+            for class in ["vehicle", "pedestrian", "sign", "cyclist"] {
+                for level in ["LEVEL_1", "LEVEL_2"] {
+                    for metric in metrics {
+                        let what = format!("{key} {class} {level} {metric}");
+                        close(
+                            &mine["by_class"][class][level][metric],
+                            &theirs[class][level][metric],
+                            &what,
                         );
-                        close(&a[metric], &b[metric], &format!("{what} {range}"));
-                        compared += 1;
+                        for range in ["[0, 30)", "[30, 50)", "[50, +inf)"] {
+                            let (a, b) = (
+                                &mine["by_range"][class][range][level],
+                                &theirs["range"][class][range][level],
+                            );
+                            close(&a[metric], &b[metric], &format!("{what} {range}"));
+                            compared += 1;
+                        }
                     }
                 }
             }
         }
     }
-    assert_eq!(compared, 4 * 4 * 2 * 2 * 3);
+    assert_eq!(compared, 4 * 4 * 2 * (2 + 3) * 3);
     // The summary's own table, one row per type and per type and range, and the same
     // numbers at one thread and at two.
     let (gt, pred) = &pairs[0];

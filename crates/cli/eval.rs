@@ -78,7 +78,7 @@ fn stream_frames<T: Send>(
 
 /// One frame's evaluations (egocentric, and Waymo's when asked for), its known pairs' count
 /// and, for the JSON output, the pairs.
-type Evaluated = (Evaluation, Option<WaymoAccumulator>, usize, Vec<NamedPair>);
+type Evaluated = (Evaluation, Option<[WaymoAccumulator; 2]>, usize, Vec<NamedPair>);
 
 pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
     let target = args.out.as_deref().map(|path| output::Target {
@@ -98,14 +98,18 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
     let mut n_pairs = 0;
     // Each frame is evaluated on its own, on any thread, into a one-frame evaluation; merged
     // in file order these equal, bit for bit, one evaluation of the whole file.
-    let waymo_config = args.metrics_include(MetricFamily::Waymo).then(WaymoConfig::default);
-    let mut waymo = waymo_config.clone().map(WaymoAccumulator::new);
+    // Waymo's AP/APH and its LET-AP/APH/APL: two configurations, two accumulators.
+    let waymo_config = args
+        .metrics_include(MetricFamily::Waymo)
+        .then(|| [WaymoConfig::default(), WaymoConfig::let_default()]);
+    let new_waymo = |c: &[WaymoConfig; 2]| c.clone().map(WaymoAccumulator::new);
+    let mut waymo = waymo_config.as_ref().map(new_waymo);
     let evaluate_frame = |(frame, levels): (Frame, Option<Vec<u8>>)| {
         let mut one = Evaluation::new(config.clone()).expect("the config was validated");
         let results = one.add_frame(&frame);
-        let one_waymo = waymo_config.clone().map(|c| {
-            let mut w = WaymoAccumulator::new(c);
-            w.add_frame(&frame, levels.as_deref());
+        let one_waymo = waymo_config.as_ref().map(|c| {
+            let mut w = new_waymo(c);
+            w.iter_mut().for_each(|w| w.add_frame(&frame, levels.as_deref()));
             w
         });
         let count = results.len();
@@ -126,7 +130,7 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
     let mut consume = |(one, one_waymo, count, named): Evaluated| {
         evaluation.merge(&one).expect("same config");
         if let (Some(all), Some(one)) = (waymo.as_mut(), one_waymo.as_ref()) {
-            all.merge(one);
+            all.iter_mut().zip(one).for_each(|(all, one)| all.merge(one));
         }
         n_pairs += count;
         pairs.extend(named);
@@ -165,16 +169,17 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
         (None, None) => unreachable!("clap requires FRAMES without --format"),
     };
     let report = evaluation.finish();
-    let waymo = waymo.map(|w| w.finish());
-    let waymo = waymo_config.as_ref().zip(waymo.as_ref());
+    let waymo = waymo.map(|w| w.map(|w| w.finish()));
+    let waymo =
+        waymo_config.as_ref().zip(waymo.as_ref()).map(|(c, r)| ((&c[0], &r[0]), (&c[1], &r[1])));
     if args.json {
         output::emit(target, |out| {
             egolab_frames::write_metrics_json_with(out, &config, &report, &pairs, waymo)
         })?;
     } else {
         let mut text = summary::render(&source, &report, n_pairs);
-        if let Some((_, w)) = waymo {
-            text += &summary::render_waymo(w);
+        if let Some(((_, w), (_, l))) = waymo {
+            text += &summary::render_waymo(w, l);
         }
         output::emit(target, |out| out.write_all(text.as_bytes()))?;
     }

@@ -117,9 +117,9 @@ pub fn render(source: &str, r: &Report, n_pairs: usize) -> String {
     s
 }
 
-/// The Waymo metrics' table (`--metrics waymo`): AP and APH per type and level, then per
-/// range.
-pub fn render_waymo(w: &egolab_official::WaymoReport) -> String {
+/// The Waymo metrics' tables (`--metrics waymo`): AP and APH per type and level, then per
+/// range; LET-AP, LET-APH and LET-APL likewise.
+pub fn render_waymo(w: &egolab_official::WaymoReport, l: &egolab_official::WaymoReport) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -130,18 +130,35 @@ pub fn render_waymo(w: &egolab_official::WaymoReport) -> String {
         "{:<24} {:>10} {:>10} {:>10} {:>10}",
         "breakdown", "L1 AP", "L1 APH", "L2 AP", "L2 APH"
     );
-    let row = |s: &mut String, name: String, m: &[egolab_official::waymo::LevelMetrics; 2]| {
-        let _ = writeln!(
-            s,
-            "{name:<24} {:>10.4} {:>10.4} {:>10.4} {:>10.4}",
-            m[0].ap, m[0].aph, m[1].ap, m[1].aph
-        );
+    let rows = |s: &mut String,
+                r: &egolab_official::WaymoReport,
+                cells: &dyn Fn(&egolab_official::waymo::LevelMetrics) -> Vec<f64>| {
+        let names = r.by_class.iter().map(|(c, m)| ((*c).to_owned(), m));
+        let ranges = r.by_range.iter().map(|(c, range, m)| (format!("{c} {range}"), m));
+        for (name, m) in names.chain(ranges) {
+            let _ = write!(s, "{name:<24}");
+            for v in cells(&m[0]).into_iter().chain(cells(&m[1])) {
+                let _ = write!(s, " {v:>10.4}");
+            }
+            s.push('\n');
+        }
     };
-    for (class, m) in &w.by_class {
-        row(&mut s, (*class).to_owned(), m);
-    }
-    for (class, range, m) in &w.by_range {
-        row(&mut s, format!("{class} {range}"), m);
-    }
+    rows(&mut s, w, &|m| vec![m.ap, m.aph]);
+    let _ = writeln!(
+        s,
+        "\nWaymo LET metrics (longitudinal error tolerance, the LET tool's settings; docs/metrics.md)"
+    );
+    let _ = writeln!(
+        s,
+        "{:<24} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10}",
+        "breakdown",
+        "L1 LET-AP",
+        "L1 LET-APH",
+        "L1 LET-APL",
+        "L2 LET-AP",
+        "L2 LET-APH",
+        "L2 LET-APL"
+    );
+    rows(&mut s, l, &|m| vec![m.ap, m.aph, m.apl]);
     s
 }

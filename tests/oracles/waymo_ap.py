@@ -6,8 +6,9 @@ Usage: waymo_ap.py GT.bin PRED.bin  ->  JSON on stdout:
                 "range": {"vehicle": {"[0, 30)": {"LEVEL_1": {..}, ..}, ..}, ..}},
    "score_first": {...}}
        waymo_ap.py --generate SEED GT.bin PRED.bin  writes a generated pair (below).
-       waymo_ap.py --official-only GT.bin PRED.bin  the official configuration alone.
+       waymo_ap.py --official-only|--let-only GT.bin PRED.bin  one configuration alone.
 
+"let" is Waymo's LET tool's configuration (LET-AP, LET-APH, LET-APL as ap, aph, apl).
 "official" is the configuration of Waymo's own tools (`wod_detection_evaluator`'s default:
 Hungarian matching, score cutoffs 0, 0.01, ..., 0.99, 1) with bird's-eye boxes
 (`box_type: TYPE_2D`, the 5-vector center_x, center_y, length, width, heading) and the
@@ -72,8 +73,10 @@ def arrays(objects, frame_ids, ground_truth):
     }
 
 
-def config(matcher, cutoffs):
-    """The op's config, as a message (the op takes it serialized)."""
+def config(matcher, cutoffs, let=False):
+    """The op's config, as a message (the op takes it serialized); `let`: the LET tool's
+    (compute_detection_let_metrics_main: thresholds 0.5 and 0.3, range-aligned, 10% of the
+    range but at least 0.5 m, the cameras' mean location as the sensor)."""
     c = metrics_pb2.Config()
     for generator in [breakdown_pb2.Breakdown.OBJECT_TYPE, breakdown_pb2.Breakdown.RANGE]:
         c.breakdown_generator_ids.append(generator)
@@ -81,8 +84,15 @@ def config(matcher, cutoffs):
         d.levels.append(label_pb2.Label.LEVEL_1)
         d.levels.append(label_pb2.Label.LEVEL_2)
     c.matcher_type = matcher
-    for thr in [0.0, 0.7, 0.5, 0.5, 0.5]:
+    for thr in [0.0, 0.5, 0.3, 0.3, 0.3] if let else [0.0, 0.7, 0.5, 0.5, 0.5]:
         c.iou_thresholds.append(thr)
+    if let:
+        lc = c.let_metric_config
+        lc.enabled = True
+        lc.align_type = metrics_pb2.Config.LongitudinalErrorTolerantConfig.TYPE_RANGE_ALIGNED
+        lc.longitudinal_tolerance_percentage = 0.1
+        lc.min_longitudinal_tolerance_meter = 0.5
+        lc.sensor_location.x, lc.sensor_location.y, lc.sensor_location.z = 1.43, 0.0, 2.18
     c.box_type = label_pb2.Label.Box.TYPE_2D
     for s in cutoffs:
         c.score_cutoffs.append(s)
@@ -106,8 +116,8 @@ def run(gt, pr, cfg):
     print("the op: %.2f s" % (time.perf_counter() - start), file=sys.stderr)
     result = {"range": {}}
     names = config_util_py.get_breakdown_names_from_config(cfg)
-    for ap, aph, name in zip(out[0].numpy(), out[1].numpy(), names):
-        values = {"ap": float(ap), "aph": float(aph)}
+    for ap, aph, apl, name in zip(out[0].numpy(), out[1].numpy(), out[2].numpy(), names):
+        values = {"ap": float(ap), "aph": float(aph), "apl": float(apl)}
         for number, type_name in TYPES.items():
             type_label = label_pb2.Label.Type.Name(number)
             if name.startswith("OBJECT_TYPE_" + type_label + "_"):
@@ -177,18 +187,21 @@ def main():
         generate(int(sys.argv[2]), sys.argv[3], sys.argv[4])
         return
     official_only = sys.argv[1] == "--official-only"  # for timing the op alone
-    files = sys.argv[2:] if official_only else sys.argv[1:]
+    let_only = sys.argv[1] == "--let-only"
+    files = sys.argv[2:] if official_only or let_only else sys.argv[1:]
     frame_ids = {}
     gt = arrays(read(files[0]), frame_ids, True)
     pr = arrays(read(files[1]), frame_ids, False)
     scores = sorted({float(s) for s in pr["score"].numpy()})
-    official = config(metrics_pb2.MatcherProto.TYPE_HUNGARIAN, [i * 0.01 for i in range(100)] + [1.0])
+    official_cutoffs = [i * 0.01 for i in range(100)] + [1.0]
+    official = config(metrics_pb2.MatcherProto.TYPE_HUNGARIAN, official_cutoffs)
     score_first = config(metrics_pb2.MatcherProto.TYPE_SCORE_FIRST, scores)
     json.dump(
         {
             "objects": {"ground_truths": gt["count"], "predictions": pr["count"], "predictions_in_nlz": pr["nlz_count"], "frames": len(frame_ids)},
-            "official": run(gt, pr, official),
-            "score_first": None if official_only else run(gt, pr, score_first),
+            "official": None if let_only else run(gt, pr, official),
+            "score_first": None if official_only or let_only else run(gt, pr, score_first),
+            "let": None if official_only else run(gt, pr, config(metrics_pb2.MatcherProto.TYPE_HUNGARIAN, official_cutoffs, let=True)),
         },
         sys.stdout,
         indent=1,

@@ -36,5 +36,7 @@ mod write_frames;
 pub use error::{FramesError, Problem};
 pub use read::{MAX_PROBLEMS, read_frames, read_frames_with};
 pub use spec::{FORMAT, frames_schema};
-pub use write::{METRICS_FORMAT, NamedPair, write_metrics_json, write_metrics_json_with};
+pub use write::{
+    METRICS_FORMAT, NamedPair, WaymoResults, write_metrics_json, write_metrics_json_with,
+};
 pub use write_frames::write_frames_json;

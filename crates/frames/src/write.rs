@@ -32,12 +32,16 @@ struct Output<'a> {
     by_class: Option<BTreeMap<&'a str, ClassOut>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     waymo: Option<WaymoOut>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    waymo_let: Option<WaymoOut>,
 }
 
 /// `waymo` (`--metrics waymo`): docs/metrics.md.
 #[derive(Serialize)]
 struct WaymoOut {
     config: WaymoConfigOut,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    longitudinal_error_tolerance: Option<LetOut>,
     by_class: BTreeMap<&'static str, BTreeMap<&'static str, WaymoLevelOut>>,
     by_range: BTreeMap<&'static str, BTreeMap<&'static str, BTreeMap<&'static str, WaymoLevelOut>>>,
 }
@@ -52,18 +56,30 @@ struct WaymoConfigOut {
 }
 
 #[derive(Serialize)]
+struct LetOut {
+    sensor: [f64; 3],
+    fraction: f64,
+    min_m: f64,
+}
+
+#[derive(Serialize)]
 struct WaymoLevelOut {
     ap: f64,
     aph: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    apl: Option<f64>,
 }
 
 fn waymo_out(config: &WaymoConfig, report: &WaymoReport) -> WaymoOut {
+    let with_let = config.let_config.is_some();
     let levels =
         |m: &[egolab_official::waymo::LevelMetrics; 2]| -> BTreeMap<&'static str, WaymoLevelOut> {
             LEVELS
                 .iter()
                 .zip(m)
-                .map(|(l, m)| (*l, WaymoLevelOut { ap: m.ap, aph: m.aph }))
+                .map(|(l, m)| {
+                    (*l, WaymoLevelOut { ap: m.ap, aph: m.aph, apl: with_let.then_some(m.apl) })
+                })
                 .collect()
         };
     let mut by_range: BTreeMap<&'static str, BTreeMap<&'static str, _>> = BTreeMap::new();
@@ -78,6 +94,11 @@ fn waymo_out(config: &WaymoConfig, report: &WaymoReport) -> WaymoOut {
             box_type: "TYPE_2D",
             matcher: "TYPE_HUNGARIAN",
         },
+        longitudinal_error_tolerance: config.let_config.map(|l| LetOut {
+            sensor: l.sensor,
+            fraction: l.fraction,
+            min_m: l.min_m,
+        }),
         by_class: report.by_class.iter().map(|(c, m)| (*c, levels(m))).collect(),
         by_range,
     }
@@ -222,14 +243,18 @@ pub fn write_metrics_json(
     write_metrics_json_with(out, config, report, pairs, None)
 }
 
-/// [`write_metrics_json`] with the other metric families asked for (`--metrics`): Waymo's,
-/// under the top-level key `waymo`.
+/// Waymo's results of one configuration, for the output.
+pub type WaymoResults<'a> = (&'a WaymoConfig, &'a WaymoReport);
+
+/// [`write_metrics_json`] with the other metric families asked for (`--metrics`): Waymo's
+/// AP and APH under the top-level key `waymo`, its LET-AP, LET-APH and LET-APL under
+/// `waymo_let`.
 pub fn write_metrics_json_with(
     out: &mut dyn Write,
     config: &Config,
     report: &Report,
     pairs: &[NamedPair],
-    waymo: Option<(&WaymoConfig, &WaymoReport)>,
+    waymo: Option<(WaymoResults<'_>, WaymoResults<'_>)>,
 ) -> std::io::Result<()> {
     let output = Output {
         format: METRICS_FORMAT,
@@ -312,7 +337,8 @@ pub fn write_metrics_json_with(
                 })
                 .collect()
         }),
-        waymo: waymo.map(|(c, r)| waymo_out(c, r)),
+        waymo: waymo.map(|((c, r), _)| waymo_out(c, r)),
+        waymo_let: waymo.map(|(_, (c, r))| waymo_out(c, r)),
     };
     serde_json::to_writer_pretty(&mut *out, &output).map_err(std::io::Error::from)?;
     out.write_all(b"\n")
