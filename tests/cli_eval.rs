@@ -66,6 +66,40 @@ fn overrides_reach_the_config_and_the_results() {
     assert_eq!(m["ap"]["sde_apd"], 1.0);
 }
 
+/// `--iou-thr` by class, on the example (IoUs: lead car 0.912, van 17/23 = 0.739, walker
+/// 0.36/0.49 = 0.735; the far car has no candidate). A pair is judged by its ground truth's
+/// class.
+#[test]
+fn iou_thresholds_by_class() {
+    let ap = |thr: &str| {
+        let out = egolab(root(), &["eval", &example(), "--json", "--iou-thr", thr]);
+        assert!(out.status.success(), "{}", text(&out).1);
+        serde_json::from_slice::<Value>(&out.stdout).unwrap()
+    };
+    // car 0.8: the van fails, the walker passes at the plain 0.7: TP, FP, TP, FP over 3
+    // ground truths -> 1/3 x 1 + 1/3 x 2/3 = 5/9. Cars alone: TP, FP, FP over 2 -> 1/2.
+    let m = ap("car=0.8");
+    assert!((m["ap"]["iou_ap"].as_f64().unwrap() - 5.0 / 9.0).abs() < 1e-12);
+    assert_eq!(m["by_class"]["car"]["iou_ap"], 0.5);
+    assert_eq!(m["by_class"]["pedestrian"]["iou_ap"], 1.0);
+    assert_eq!(m["config"]["iou_thr_by_class"]["car"], 0.8);
+    assert_eq!(m["config"]["iou_thr"], 0.7);
+    // pedestrian 0.8, cars at 0.7: TP, TP, FP, FP -> 2/3.
+    let m = ap("pedestrian=0.8");
+    assert!((m["ap"]["iou_ap"].as_f64().unwrap() - 2.0 / 3.0).abs() < 1e-12);
+    // A plain number and a class: cars at 0.75 (the van fails), the walker at 0.7 -> 5/9.
+    let m = ap("0.75,pedestrian=0.7");
+    assert!((m["ap"]["iou_ap"].as_f64().unwrap() - 5.0 / 9.0).abs() < 1e-12);
+    assert_eq!(m["config"]["iou_thr"], 0.75);
+    // Without classes named, the output's config is as before.
+    assert!(ap("0.7")["config"].get("iou_thr_by_class").is_none());
+    for bad in ["car=1.5", "=0.5", "car=0.5,car=0.6", "x"] {
+        let out = egolab(root(), &["eval", &example(), "--iou-thr", bad]);
+        assert_eq!(out.status.code(), Some(2), "{bad}: {}", text(&out).1);
+        assert!(text(&out).1.contains("--iou-thr"), "{bad}: {}", text(&out).1);
+    }
+}
+
 #[test]
 fn summary_table_is_readable() {
     let out = egolab(root(), &["eval", &example()]);

@@ -428,9 +428,12 @@ pub struct MetricArgs {
     /// Lower clamp of the APD distance, metres (> 0).
     #[arg(long, default_value_t = Config::default().d_min_m, value_name = "M")]
     pub dmin: f64,
-    /// IoU threshold of an IoU-AP true positive.
-    #[arg(long = "iou-thr", default_value_t = Config::default().iou_thr)]
-    pub iou_thr: f64,
+    /// IoU threshold of an IoU-AP true positive: one number, and/or per ground-truth class,
+    /// comma-separated: "0.7", "vehicle=0.7,pedestrian=0.5,cyclist=0.5" (Waymo's), "0.6,car=0.7"
+    /// (classes not named take the plain number, default 0.7). Class thresholds of vehicle,
+    /// pedestrian, sign and cyclist also replace Waymo's own for --metrics waymo (not its LET).
+    #[arg(long = "iou-thr", value_name = "THR", default_value = "0.7", value_parser = parse_iou_thr)]
+    pub iou_thr: IouThr,
     /// Growth of the ego box for the collision test: length and width times 1 + SCALE.
     #[arg(long = "ego-scale", default_value_t = Config::default().ego_scale, value_name = "SCALE")]
     pub ego_scale: f64,
@@ -784,4 +787,35 @@ fn finite(text: &str) -> Result<f64, String> {
         Ok(v) if v.is_finite() => Ok(v),
         _ => Err(format!("expected a finite number, found {text:?}")),
     }
+}
+
+/// `--iou-thr`: a threshold, and thresholds by class.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IouThr {
+    /// For classes not named.
+    pub default: f64,
+    /// By ground-truth class.
+    pub by_class: std::collections::BTreeMap<String, f64>,
+}
+
+fn parse_iou_thr(text: &str) -> Result<IouThr, String> {
+    let mut thr = IouThr { default: Config::default().iou_thr, by_class: Default::default() };
+    let number = |v: &str| -> Result<f64, String> {
+        match v.trim().parse::<f64>() {
+            Ok(x) if (0.0..=1.0).contains(&x) => Ok(x),
+            _ => Err(format!("{v:?} is not a number in [0, 1]")),
+        }
+    };
+    for item in text.split(',') {
+        match item.split_once('=') {
+            Some((class, v)) if !class.trim().is_empty() => {
+                if thr.by_class.insert(class.trim().to_owned(), number(v)?).is_some() {
+                    return Err(format!("class {:?} is given twice", class.trim()));
+                }
+            }
+            Some(_) => return Err(format!("{item:?}: expected CLASS=THR")),
+            None => thr.default = number(item)?,
+        }
+    }
+    Ok(thr)
 }

@@ -19,7 +19,8 @@ fn config(args: &MetricArgs) -> anyhow::Result<Config> {
         beta: args.beta,
         gate_m: args.gate,
         d_min_m: args.dmin,
-        iou_thr: args.iou_thr,
+        iou_thr: args.iou_thr.default,
+        iou_thr_by_class: args.iou_thr.by_class.clone(),
         ego_scale: args.ego_scale,
         iou_region: match args.iou_region {
             IouRegionArg::Boundary => IouRegion::Boundary,
@@ -99,9 +100,15 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
     // Each frame is evaluated on its own, on any thread, into a one-frame evaluation; merged
     // in file order these equal, bit for bit, one evaluation of the whole file.
     // Waymo's AP/APH and its LET-AP/APH/APL: two configurations, two accumulators.
-    let waymo_config = args
-        .metrics_include(MetricFamily::Waymo)
-        .then(|| [WaymoConfig::default(), WaymoConfig::let_default()]);
+    let waymo_config = args.metrics_include(MetricFamily::Waymo).then(|| {
+        let mut plain = WaymoConfig::default();
+        for (c, class) in egolab_official::waymo::CLASSES.iter().enumerate() {
+            if let Some(&thr) = args.metric.iou_thr.by_class.get(*class) {
+                plain.iou_thresholds[c] = thr;
+            }
+        }
+        [plain, WaymoConfig::let_default()]
+    });
     let new_waymo = |c: &[WaymoConfig; 2]| c.clone().map(WaymoAccumulator::new);
     let mut waymo = waymo_config.as_ref().map(new_waymo);
     let evaluate_frame = |(frame, levels): (Frame, Option<Vec<u8>>)| {

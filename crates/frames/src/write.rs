@@ -111,6 +111,8 @@ struct ConfigOut {
     gate: f64,
     dmin: f64,
     iou_thr: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    iou_thr_by_class: Option<BTreeMap<String, f64>>,
     ego_scale: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
     iou_region: Option<&'static str>,
@@ -214,6 +216,8 @@ fn config_out(config: &Config) -> ConfigOut {
         gate: config.gate_m,
         dmin: config.d_min_m,
         iou_thr: config.iou_thr,
+        iou_thr_by_class: (!config.iou_thr_by_class.is_empty())
+            .then(|| config.iou_thr_by_class.clone()),
         ego_scale: config.ego_scale,
         iou_region: (config.iou_region != IouRegion::Boundary).then_some("box"),
         collision_truth: (config.collision_truth != CollisionTruth::Boundary).then_some("box"),

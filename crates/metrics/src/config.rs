@@ -1,5 +1,7 @@
 //! The knobs of the evaluation, with the spec's defaults.
 
+use std::collections::BTreeMap;
+
 use crate::{Interp, MetricsError};
 
 /// Which regions IoU compares (metrics.md, exact rule 16).
@@ -55,6 +57,11 @@ pub struct Config {
     pub d_min_m: f64,
     /// IoU threshold of an IoU TP (default 0.7).
     pub iou_thr: f64,
+    /// IoU thresholds of the ground truths of some classes, in place of `iou_thr` (empty by
+    /// default). metrics.md makes the threshold "configurable"; per class is how the data
+    /// sets configure it (Waymo: vehicle 0.7, pedestrian and cyclist 0.5). A pair is judged
+    /// by its ground truth's class, since that is what is being detected.
+    pub iou_thr_by_class: BTreeMap<String, f64>,
     /// Ego box growth for the collision test: length and width times `1 + ego_scale`
     /// (default 0.8).
     pub ego_scale: f64,
@@ -77,6 +84,7 @@ impl Default for Config {
             gate_m: 3.0,
             d_min_m: 1.0,
             iou_thr: 0.7,
+            iou_thr_by_class: BTreeMap::new(),
             ego_scale: 0.8,
             iou_region: IouRegion::Boundary,
             collision_truth: CollisionTruth::Boundary,
@@ -106,6 +114,9 @@ impl Config {
         check("gate", self.gate_m, self.gate_m >= 0.0, "a non-negative number of metres")?;
         check("dmin", self.d_min_m, self.d_min_m > 0.0, "a positive number of metres")?;
         check("iou_thr", self.iou_thr, (0.0..=1.0).contains(&self.iou_thr), "a number in [0, 1]")?;
+        for &v in self.iou_thr_by_class.values() {
+            check("iou_thr", v, (0.0..=1.0).contains(&v), "a number in [0, 1]")?;
+        }
         check("ego_scale", self.ego_scale, self.ego_scale > -1.0, "a number above -1")?;
         for b in &self.buckets {
             let ok = 0.0 <= b.min_m && b.min_m < b.max_m;

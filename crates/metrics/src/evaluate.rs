@@ -406,7 +406,8 @@ struct TimeView {
     scores: Vec<f64>,
     gate_m: f64,
     delta_m: f64,
-    iou_thr: f64,
+    /// Each ground truth's IoU threshold (its class's, else `iou_thr`).
+    iou_thr: Vec<f64>,
 }
 
 /// `1 / d^beta` with `d = |lon(c)| + |lat(c)|` clamped below at `d_min` (metrics.md
@@ -465,7 +466,14 @@ impl TimeView {
             scores: pf.dets.iter().map(|d| d.det.score).collect(),
             gate_m: config.gate_m,
             delta_m: config.delta_m,
-            iou_thr: config.iou_thr,
+            iou_thr: pf
+                .gts
+                .iter()
+                .map(|g| {
+                    let by_class = g.gt.class.as_ref().and_then(|c| config.iou_thr_by_class.get(c));
+                    by_class.copied().unwrap_or(config.iou_thr)
+                })
+                .collect(),
         }
     }
 
@@ -541,7 +549,7 @@ impl Judge for IouJudge<'_, '_> {
         distance(self.view.det[det_idx].center, g)
     }
     fn passes(&self, det_idx: usize, gt_idx: usize, _distance: f64) -> bool {
-        self.ious.get(det_idx, gt_idx).is_some_and(|v| v >= self.view.iou_thr)
+        self.ious.get(det_idx, gt_idx).is_some_and(|v| v >= self.view.iou_thr[gt_idx])
     }
 }
 
