@@ -34,28 +34,20 @@ fn peer(name: &str) -> String {
     root().join("../shared/peer-data/waymo").join(name).display().to_string()
 }
 
+/// `egolab eval --format waymo` of a pair with more flags: its stdout.
+fn eval_waymo(gt: &str, pred: &str, flags: &[&str]) -> Vec<u8> {
+    let mut args = vec!["eval", "--format", "waymo", "--gt", gt, "--pred", pred];
+    args.extend(flags);
+    let out = egolab(root(), &args);
+    assert!(out.status.success(), "{}", text(&out).1);
+    out.stdout
+}
+
 /// egolab's IoU-AP per class at one threshold and level.
 fn egolab_ap(thr: &str, level: &str) -> Value {
     let (gt, pred) = (peer("fake_ground_truths.bin"), peer("fake_predictions.bin"));
-    let args = [
-        "eval",
-        "--format",
-        "waymo",
-        "--gt",
-        &gt,
-        "--pred",
-        &pred,
-        "--iou-thr",
-        thr,
-        "--iou-region",
-        "box",
-        "--difficulty",
-        level,
-        "--json",
-    ];
-    let out = egolab(root(), &args);
-    assert!(out.status.success(), "{}", text(&out).1);
-    let m: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let flags = ["--iou-thr", thr, "--iou-region", "box", "--difficulty", level, "--json"];
+    let m: Value = serde_json::from_slice(&eval_waymo(&gt, &pred, &flags)).unwrap();
     m["by_class"].clone()
 }
 
@@ -74,8 +66,7 @@ fn iou_ap_per_class_is_the_official_ops_up_to_matching_and_sampling() {
     assert_eq!(theirs["objects"]["frames"], 20);
     assert_eq!(theirs["objects"]["predictions_in_nlz"], 0, "egolab does not read no-label zones");
     let (gt, pred) = (peer("fake_ground_truths.bin"), peer("fake_predictions.bin"));
-    let summary = egolab(root(), &["eval", "--format", "waymo", "--gt", &gt, "--pred", &pred]);
-    let (stdout, _) = text(&summary);
+    let stdout = String::from_utf8(eval_waymo(&gt, &pred, &[])).unwrap();
     assert!(stdout.contains("20 frames, 1010 ground truths, 2263 detections"), "{stdout}");
     assert!(stdout.contains("t = 0 only"), "no --poses: the summary says so\n{stdout}");
 
@@ -134,21 +125,9 @@ fn waymo_ap_and_aph_equal_the_official_ops() {
             .unwrap();
         assert!(out.status.success(), "{}", text(&out).1);
         let theirs: Value = serde_json::from_slice(&out.stdout).unwrap();
-        let args = [
-            "eval",
-            "--format",
-            "waymo",
-            "--gt",
-            gt,
-            "--pred",
-            pred,
-            "--metrics",
-            "waymo",
-            "--json",
-        ];
-        let out = egolab(root(), &args);
-        assert!(out.status.success(), "{}", text(&out).1);
-        let m: Value = serde_json::from_slice(&out.stdout).unwrap();
+        let m: Value =
+            serde_json::from_slice(&eval_waymo(gt, pred, &["--metrics", "waymo", "--json"]))
+                .unwrap();
         let close = |a: &Value, b: &Value, what: &str| {
             let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
             assert!((a - b).abs() <= 1e-4, "{gt} {what}: egolab {a}, the op {b}");
@@ -184,22 +163,7 @@ fn waymo_ap_and_aph_equal_the_official_ops() {
     // The summary's own table, one row per type and per type and range, and the same
     // numbers at one thread and at two.
     let (gt, pred) = &pairs[0];
-    let run = |jobs: &str| {
-        let args = [
-            "eval",
-            "--format",
-            "waymo",
-            "--gt",
-            gt,
-            "--pred",
-            pred,
-            "--metrics",
-            "all",
-            "--jobs",
-            jobs,
-        ];
-        egolab(root(), &args).stdout
-    };
+    let run = |jobs: &str| eval_waymo(gt, pred, &["--metrics", "all", "--jobs", jobs]);
     let (one, two) = (run("1"), run("2"));
     assert_eq!(one, two);
     let summary = String::from_utf8(one).unwrap();
