@@ -100,6 +100,42 @@ fn iou_thresholds_by_class() {
     }
 }
 
+/// `--metrics nuscenes` on the example's bird's-eye boxes, worked by hand. Cars: the 0.95 and
+/// 0.8 detections take the two cars (0.05 and 0.3 m off), the 0.3 one is an FP: precision 1,
+/// 1, 2/3 at recall 1/2, 1, 1, so the resampled curve is 1 but 2/3 at recall 1 (numpy's
+/// interp takes a repeated point's last value): AP = (89 x 0.9 + 0.5667) / 90 / 0.9 =
+/// 0.995885 at every threshold. The walker: AP 1. Translation error of the cars: running
+/// means 0.05, 0.175 at confidences 0.95, 0.8; the confidence is 0.95 up to recall 1/2, then
+/// 0.95 - 0.3 (r - 1/2), then 0.3 at recall 1: errors 0.05, then 0.05 + 0.25 (r - 1/2), then
+/// 0.175, whose mean from recall 0.11 is (1.95 + 5.5625 + 0.175) / 90 = 0.085417; the
+/// walker's 0. Frames have no velocities or attributes: those, and NDS, are null.
+#[test]
+fn nuscenes_metrics_of_a_frames_file() {
+    let out = egolab(root(), &["eval", &example(), "--json", "--metrics", "nuscenes"]);
+    assert!(out.status.success(), "{}", text(&out).1);
+    let m: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let n = &m["nuscenes"];
+    assert_eq!(n["config"]["classes"], serde_json::json!(["car", "pedestrian"]));
+    let close = |v: &Value, want: f64| (v.as_f64().unwrap() - want).abs() < 1e-6;
+    for th in ["0.5", "1.0", "2.0", "4.0"] {
+        assert!(close(&n["label_aps"]["car"][th], 0.995885), "{}", n["label_aps"]);
+        assert!(close(&n["label_aps"]["pedestrian"][th], 1.0), "{}", n["label_aps"]);
+    }
+    assert!(close(&n["mean_ap"], (0.995885 + 1.0) / 2.0));
+    assert!(close(&n["label_tp_errors"]["car"]["trans_err"], 0.085417));
+    assert!(close(&n["tp_errors"]["trans_err"], 0.085417 / 2.0));
+    for key in ["vel_err", "attr_err"] {
+        assert!(n["tp_errors"][key].is_null() && n["tp_scores"][key].is_null(), "{key}");
+    }
+    assert!(n["nd_score"].is_null());
+    // The egocentric keys are there as always.
+    assert!(m["ap"]["sde_apd"].is_number());
+    let out = egolab(root(), &["eval", &example(), "--metrics", "nuscenes"]);
+    let (stdout, _) = text(&out);
+    assert!(stdout.contains("nuScenes detection metrics"), "{stdout}");
+    assert!(stdout.contains("NDS undefined"), "{stdout}");
+}
+
 #[test]
 fn summary_table_is_readable() {
     let out = egolab(root(), &["eval", &example()]);

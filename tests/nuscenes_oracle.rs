@@ -1,7 +1,9 @@
 //! `--format nuscenes` against `nuscenes-devkit`: a small synthetic data set in the v1.0
 //! table layout (tests/oracles/nuscenes_synth.py), loaded by the devkit, whose ego-frame
 //! boxes egolab must give to 1e-9, whose evaluation filters egolab must apply as the devkit
-//! does, and whose ego track must reach SDE@t.
+//! does, and whose ego track must reach SDE@t; and a larger one with detections
+//! (tests/oracles/nuscenes_eval.py), whose mAP, TP errors and NDS egolab must give as the
+//! devkit's `DetectionEval` does, to 1e-6.
 
 use crate::support::{egolab, python::datasets_python, scratch, text};
 use serde_json::Value;
@@ -9,10 +11,10 @@ use std::collections::HashMap;
 use std::path::Path;
 use std::process::Command;
 
-/// Makes the data set in `dir` and returns the devkit's reading.
-fn make(dir: &Path, seed: u32) -> Value {
+/// Makes the data set of `script` in `dir` and returns what the devkit says of it.
+fn oracle(script: &str, dir: &Path, seed: u32) -> Value {
     let out = Command::new(datasets_python())
-        .arg(crate::support::root().join("tests/oracles/nuscenes_synth.py"))
+        .arg(crate::support::root().join("tests/oracles").join(script))
         .arg(dir)
         .arg(seed.to_string())
         .output()
@@ -51,7 +53,7 @@ fn close(b: &Value, row: &[Value], what: &str) {
 fn ego_frame_boxes_and_filters_are_the_devkits() {
     for seed in [7, 8] {
         let dir = scratch("nuscenes");
-        let devkit = make(&dir, seed);
+        let devkit = oracle("nuscenes_synth.py", &dir, seed);
         // Unfiltered: every annotation and every result box, each in its sample's ego frame.
         let frames = frames_by_id(&convert(&dir, &["--filters", "none"]));
         assert_eq!(frames.len(), 8, "2 scenes of 4 key frames");
@@ -140,7 +142,7 @@ fn ego_frame_boxes_and_filters_are_the_devkits() {
 #[test]
 fn unknown_sample_tokens_and_nans_are_located() {
     let dir = scratch("nuscenes-bad");
-    make(&dir, 9);
+    oracle("nuscenes_synth.py", &dir, 9);
     let results = std::fs::read_to_string(dir.join("results.json")).unwrap();
     let bad = results.replacen("\"results\": {", "\"results\": {\"no-such-sample\": [], ", 1);
     assert_ne!(bad, results);
@@ -184,4 +186,54 @@ fn unknown_sample_tokens_and_nans_are_located() {
         "results.json",
         &[&format!("sample_annotation.json: line {line}, column "), "expected value"],
     );
+}
+
+/// Every number of the devkit's summary equals egolab's within 1e-6, a NaN of the devkit's
+/// (an error a class has not) being egolab's null; returns how many were compared.
+fn same_numbers(devkit: &Value, mine: &Value, path: &str) -> usize {
+    match devkit {
+        Value::Object(fields) => {
+            fields.iter().map(|(k, v)| same_numbers(v, &mine[k], &format!("{path}/{k}"))).sum()
+        }
+        Value::Null => {
+            assert!(mine.is_null(), "{path}: devkit NaN, egolab {mine}");
+            0
+        }
+        _ => {
+            let (theirs, ours) = (devkit.as_f64().unwrap(), mine.as_f64());
+            let ours = ours.unwrap_or_else(|| panic!("{path}: devkit {theirs}, egolab {mine}"));
+            assert!((theirs - ours).abs() <= 1e-6, "{path}: devkit {theirs}, egolab {ours}");
+            1
+        }
+    }
+}
+
+fn nuscenes_metrics(dir: &Path, filters: &[&str]) -> Value {
+    let mut args = vec!["eval", "--format", "nuscenes", "--dataroot", ".", "--version"];
+    args.extend(["v1.0-mini", "--results", "results.json", "--metrics", "nuscenes", "--json"]);
+    args.extend(filters);
+    let out = egolab(dir, &args);
+    assert!(out.status.success(), "{}", text(&out).1);
+    let metrics: Value = serde_json::from_slice(&out.stdout).unwrap();
+    metrics["nuscenes"].clone()
+}
+
+/// mAP, per class and threshold AP, TP errors, TP scores and NDS: the devkit's
+/// `DetectionEval` on two generated data sets (all ten classes; global-frame errors under a
+/// pitched and rolled ego; unknown ground-truth velocities and attributes; a bicycle in a
+/// rack). Without the rack filter the bicycles' AP is not the devkit's: the case is there.
+#[test]
+fn metrics_equal_the_devkits_detection_eval() {
+    for seed in [1, 2] {
+        let dir = scratch("nuscenes-eval");
+        let devkit = oracle("nuscenes_eval.py", &dir, seed);
+        let mine = nuscenes_metrics(&dir, &[]);
+        // 10 classes x (4 APs + 1 mean + 5 errors, 3 of the cones' and 2 of the barriers'
+        // undefined) + mAP + 5 errors + 5 scores + NDS.
+        assert_eq!(same_numbers(&devkit, &mine, ""), 10 * 10 - 5 + 1 + 5 + 5 + 1);
+        let nds = mine["nd_score"].as_f64().unwrap();
+        assert!(nds > 0.3 && nds < 0.7, "a detector neither perfect nor useless: {nds}");
+        let without_racks = nuscenes_metrics(&dir, &["--filters", "classes,range,points"]);
+        assert_ne!(without_racks["mean_dist_aps"]["bicycle"], devkit["mean_dist_aps"]["bicycle"]);
+    }
 }

@@ -380,8 +380,9 @@ pub struct EvalArgs {
     pub jobs: Option<u32>,
     /// Metric families to report, comma-separated: egocentric (SDE, SDE-AP/APD, IoU-AP/APD,
     /// collisions: always reported, egolab.metrics/1 holds them), waymo (the Waymo Open
-    /// Dataset's AP and APH per type, range and difficulty level, as its official library
-    /// computes them with bird's-eye boxes: docs/metrics.md), all.
+    /// Dataset's AP, APH and LET-AP/APH/APL per type, range and difficulty level, as its
+    /// official library computes them with bird's-eye boxes), nuscenes (nuScenes' mAP, TP
+    /// errors and NDS, as its devkit computes them), all. See docs/metrics.md.
     #[arg(
         long,
         value_enum,
@@ -406,8 +407,10 @@ impl EvalArgs {
 pub enum MetricFamily {
     /// egolab's own (always reported).
     Egocentric,
-    /// Waymo's AP and APH.
+    /// Waymo's AP and APH, and LET-AP, LET-APH and LET-APL.
     Waymo,
+    /// nuScenes' mAP, TP errors and NDS.
+    Nuscenes,
     /// Every family.
     All,
 }
@@ -739,8 +742,8 @@ pub struct DatasetArgs {
     /// scene names, one per line [default: results].
     #[arg(long, value_name = "SPLIT", help_heading = "nuScenes (--format nuscenes)")]
     pub split: Option<String>,
-    /// nuScenes: the devkit's filters that apply, comma-separated from classes, range and
-    /// points, or "none" [default: classes,range,points].
+    /// nuScenes: the devkit's filters that apply, comma-separated from classes, range,
+    /// points and racks, or "none" [default: classes,range,points,racks].
     #[arg(long, value_name = "LIST", help_heading = "nuScenes (--format nuscenes)")]
     pub filters: Option<String>,
     /// nuScenes: the results JSON; KITTI: the folder of result files.

@@ -78,7 +78,8 @@ fn required(value: &Option<PathBuf>, flag: &str, format: DatasetFormat) -> anyho
 }
 
 fn filters(text: &str) -> anyhow::Result<nuscenes::Filters> {
-    let mut filters = nuscenes::Filters { classes: false, range: false, points: false };
+    let mut filters =
+        nuscenes::Filters { classes: false, range: false, points: false, racks: false };
     if text.trim() == "none" {
         return Ok(filters);
     }
@@ -87,10 +88,11 @@ fn filters(text: &str) -> anyhow::Result<nuscenes::Filters> {
             "classes" => filters.classes = true,
             "range" => filters.range = true,
             "points" => filters.points = true,
+            "racks" => filters.racks = true,
             other => {
                 return Err(usage(
                     format!("--filters: {other:?} is not a filter"),
-                    "use a comma-separated list of classes, range and points, or none",
+                    "use a comma-separated list of classes, range, points and racks, or none",
                 ));
             }
         }

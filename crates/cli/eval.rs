@@ -8,7 +8,8 @@ use egolab_frames::{NamedPair, read_frames_with};
 use egolab_metrics::{
     CollisionTruth, Config, DistanceBucket, Evaluation, Frame, Interp, IouRegion,
 };
-use egolab_official::{WaymoAccumulator, WaymoConfig};
+use egolab_official::nuscenes::Sample;
+use egolab_official::{NuscenesAccumulator, NuscenesConfig, WaymoAccumulator, WaymoConfig};
 use rayon::prelude::*;
 use std::io::Read;
 use std::path::Path;
@@ -77,9 +78,19 @@ fn stream_frames<T: Send>(
         .with_context(|| format!("reading frames file {}", path.display()))
 }
 
-/// One frame's evaluations (egocentric, and Waymo's when asked for), its known pairs' count
-/// and, for the JSON output, the pairs.
-type Evaluated = (Evaluation, Option<[WaymoAccumulator; 2]>, usize, Vec<NamedPair>);
+/// One frame's evaluations (egocentric, and Waymo's and nuScenes' when asked for), its known
+/// pairs' count and, for the JSON output, the pairs.
+struct Evaluated {
+    egocentric: Evaluation,
+    waymo: Option<[WaymoAccumulator; 2]>,
+    nuscenes: Option<NuscenesAccumulator>,
+    count: usize,
+    named: Vec<NamedPair>,
+}
+
+/// A frame and what its data set's reader knows beyond it: Waymo difficulty levels, nuScenes'
+/// own boxes.
+type Input = (Frame, Option<Vec<u8>>, Option<Sample>);
 
 pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
     let target = args.out.as_deref().map(|path| output::Target {
@@ -111,13 +122,27 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
     });
     let new_waymo = |c: &[WaymoConfig; 2]| c.clone().map(WaymoAccumulator::new);
     let mut waymo = waymo_config.as_ref().map(new_waymo);
-    let evaluate_frame = |(frame, levels): (Frame, Option<Vec<u8>>)| {
+    // nuScenes' mAP, TP errors and NDS: the devkit's classes and boxes for nuScenes' files,
+    // any other input's own classes and bird's-eye boxes.
+    let nuscenes_config = args.metrics_include(MetricFamily::Nuscenes).then(|| {
+        match args.dataset.format_name().as_str() {
+            "nuscenes" => NuscenesConfig::devkit(),
+            _ => NuscenesConfig::frames(),
+        }
+    });
+    let mut nuscenes = nuscenes_config.clone().map(NuscenesAccumulator::new);
+    let evaluate_frame = |(frame, levels, native): Input| {
         let mut one = Evaluation::new(config.clone()).expect("the config was validated");
         let results = one.add_frame(&frame);
         let one_waymo = waymo_config.as_ref().map(|c| {
             let mut w = new_waymo(c);
             w.iter_mut().for_each(|w| w.add_frame(&frame, levels.as_deref()));
             w
+        });
+        let one_nuscenes = nuscenes_config.as_ref().map(|c| {
+            let mut n = NuscenesAccumulator::new(c.clone());
+            n.add_sample(&native.unwrap_or_else(|| Sample::from_frame(&frame)));
+            n
         });
         let count = results.len();
         let named: Vec<NamedPair> = if args.json {
@@ -132,15 +157,18 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
         } else {
             Vec::new()
         };
-        (one, one_waymo, count, named)
+        Evaluated { egocentric: one, waymo: one_waymo, nuscenes: one_nuscenes, count, named }
     };
-    let mut consume = |(one, one_waymo, count, named): Evaluated| {
-        evaluation.merge(&one).expect("same config");
-        if let (Some(all), Some(one)) = (waymo.as_mut(), one_waymo.as_ref()) {
+    let mut consume = |one: Evaluated| {
+        evaluation.merge(&one.egocentric).expect("same config");
+        if let (Some(all), Some(one)) = (waymo.as_mut(), one.waymo.as_ref()) {
             all.iter_mut().zip(one).for_each(|(all, one)| all.merge(one));
         }
-        n_pairs += count;
-        pairs.extend(named);
+        if let (Some(all), Some(one)) = (nuscenes.as_mut(), one.nuscenes.as_ref()) {
+            all.merge(one);
+        }
+        n_pairs += one.count;
+        pairs.extend(one.named);
     };
     let jobs = args.jobs.map(|n| n as usize);
     let source = match (&args.frames, crate::dataset::read(&args.dataset)?) {
@@ -153,7 +181,11 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
             // only a chunk's one-frame evaluations wait to be merged), merged in order, as a
             // file's frames are; each chunk's frames are dropped once evaluated.
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads(jobs)).build()?;
-            let mut inputs = dataset.frames.into_iter().zip(dataset.levels.into_iter().map(Some));
+            let mut native = dataset.nuscenes.map(Vec::into_iter);
+            let mut inputs =
+                dataset.frames.into_iter().zip(dataset.levels.into_iter().map(Some)).map(
+                    |(frame, levels)| (frame, levels, native.as_mut().and_then(Iterator::next)),
+                );
             loop {
                 let chunk: Vec<_> = inputs.by_ref().take(1024).collect();
                 if chunk.is_empty() {
@@ -170,7 +202,7 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
             }
         }
         (Some(path), None) => {
-            stream_frames(path, jobs, |frame| evaluate_frame((frame, None)), consume)?;
+            stream_frames(path, jobs, |frame| evaluate_frame((frame, None, None)), consume)?;
             path.display().to_string()
         }
         (None, None) => unreachable!("clap requires FRAMES without --format"),
@@ -179,14 +211,25 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
     let waymo = waymo.map(|w| w.map(|w| w.finish()));
     let waymo =
         waymo_config.as_ref().zip(waymo.as_ref()).map(|(c, r)| ((&c[0], &r[0]), (&c[1], &r[1])));
+    let nuscenes = nuscenes.map(|n| n.finish());
     if args.json {
         output::emit(target, |out| {
-            egolab_frames::write_metrics_json_with(out, &config, &report, &pairs, waymo)
+            egolab_frames::write_metrics_json_with(
+                out,
+                &config,
+                &report,
+                &pairs,
+                waymo,
+                nuscenes.as_ref(),
+            )
         })?;
     } else {
         let mut text = summary::render(&source, &report, n_pairs);
         if let Some(((_, w), (_, l))) = waymo {
             text += &summary::render_waymo(w, l);
+        }
+        if let Some(n) = &nuscenes {
+            text += &summary::render_nuscenes(n);
         }
         output::emit(target, |out| out.write_all(text.as_bytes()))?;
     }

@@ -162,3 +162,38 @@ pub fn render_waymo(w: &egolab_official::WaymoReport, l: &egolab_official::Waymo
     rows(&mut s, l, &|m| vec![m.ap, m.aph, m.apl]);
     s
 }
+
+/// nuScenes' metrics: per class its mean AP over thresholds and its TP errors (`-` where the
+/// class has no such error or the input cannot give it), then mAP, the mean errors and NDS
+/// ("undefined" where the input cannot give them).
+pub fn render_nuscenes(n: &egolab_official::NuscenesReport) -> String {
+    use egolab_official::nuscenes::TP_METRICS;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "\nnuScenes detection metrics (the devkit's detection_cvpr_2019; docs/metrics.md)"
+    );
+    let _ = write!(s, "{:<22} {:>10}", "class", "AP");
+    for m in TP_METRICS {
+        let _ = write!(s, " {m:>10}");
+    }
+    s.push('\n');
+    let cell = |v: Option<f64>, dash: bool| match v {
+        Some(v) => format!("{v:.4}"),
+        None if dash => "-".to_owned(),
+        None => "undefined".to_owned(),
+    };
+    for (class, errors) in &n.label_tp_errors {
+        let _ = write!(s, "{class:<22} {:>10}", num(n.mean_dist_aps.get(class).copied()));
+        for e in errors {
+            let _ = write!(s, " {:>10}", cell(*e, true));
+        }
+        s.push('\n');
+    }
+    let _ = write!(s, "{:<22} {:>10}", "mean", num(n.mean_ap));
+    for e in n.tp_errors {
+        let _ = write!(s, " {:>10}", cell(e, false));
+    }
+    let _ = writeln!(s, "\nNDS {}", num(n.nd_score));
+    s
+}

@@ -28,45 +28,15 @@ import sys
 import numpy as np
 from pyquaternion import Quaternion
 
+from nuscenes_tables import VERSION, add, common, finish_instances, quat, tables, token, write
+
 DATAROOT, SEED = sys.argv[1], int(sys.argv[2])
-VERSION = "v1.0-mini"
 rng = random.Random(SEED)
-tables = {name: [] for name in [
-    "attribute", "calibrated_sensor", "category", "ego_pose", "instance", "log", "map",
-    "sample", "sample_annotation", "sample_data", "scene", "sensor", "visibility"]}
-counter = [0]
-
-
-def token(kind):
-    counter[0] += 1
-    return f"{kind}{counter[0]:04d}"
-
-
-def quat(yaw, pitch=0.0, roll=0.0):
-    q = (Quaternion(axis=[0, 0, 1], angle=yaw) * Quaternion(axis=[0, 1, 0], angle=pitch)
-         * Quaternion(axis=[1, 0, 0], angle=roll))
-    return [q.w, q.x, q.y, q.z]
-
 
 CATEGORIES = ["vehicle.car", "human.pedestrian.adult", "animal", "movable_object.trafficcone",
               "vehicle.bus.rigid", "vehicle.emergency.police", "human.pedestrian.police_officer",
               "vehicle.bicycle"]
-category_token = {}
-for name in CATEGORIES:
-    t = token("cat")
-    category_token[name] = t
-    tables["category"].append({"token": t, "name": name, "description": name})
-sensors = {}
-for channel, modality in [("LIDAR_TOP", "lidar"), ("CAM_FRONT", "camera")]:
-    s, c = token("sensor"), token("calib")
-    sensors[channel] = c
-    tables["sensor"].append({"token": s, "channel": channel, "modality": modality})
-    tables["calibrated_sensor"].append({"token": c, "sensor_token": s, "translation": [0.9, 0.0, 1.8],
-                                        "rotation": [1.0, 0.0, 0.0, 0.0], "camera_intrinsic": []})
-log = token("log")
-tables["log"].append({"token": log, "logfile": "synthetic", "vehicle": "n000", "date_captured": "2026-12-22",
-                      "location": "singapore-onenorth"})
-tables["map"].append({"token": token("map"), "category": "semantic_prior", "filename": "", "log_tokens": [log]})
+category_token, sensors, log = common(CATEGORIES)
 
 
 def ego_at(scene, time_s):
@@ -76,18 +46,6 @@ def ego_at(scene, time_s):
     x = 600.0 + 100.0 * scene + 8.0 * time_s * math.cos(yaw0)
     y = 1700.0 - 50.0 * scene + 8.0 * time_s * math.sin(yaw0)
     return [x, y, 0.1 * time_s], quat(yaw, 0.02 * math.sin(time_s), 0.01 * math.cos(time_s))
-
-
-def add(table, record, chain):
-    """Appends `record`, linking it to the previous one of `chain` (prev/next)."""
-    if chain:
-        chain[-1]["next"] = record["token"]
-        record["prev"] = chain[-1]["token"]
-    else:
-        record["prev"] = ""
-    record["next"] = ""
-    chain.append(record)
-    tables[table].append(record)
 
 
 T0 = 1_533_151_603_000_000
@@ -141,22 +99,10 @@ for scene in range(2):
                    "num_lidar_pts": 0 if (n == 1 and i == 1) else rng.randint(1, 200),
                    "num_radar_pts": rng.randint(0, 3) if n != 1 else 0}
             add("sample_annotation", ann, inst["_chain"])
-    for inst in instances:
-        chain = inst.pop("_chain")
-        inst["nbr_annotations"] = len(chain)
-        inst["first_annotation_token"] = chain[0]["token"]
-        inst["last_annotation_token"] = chain[-1]["token"]
-        for key in [k for k in inst if k.startswith("_")]:
-            inst.pop(key)
-        tables["instance"].append(inst)
+    finish_instances(instances)
     tables["scene"].append({"token": scene_token, "log_token": log, "nbr_samples": len(samples),
                             "first_sample_token": samples[0]["token"], "last_sample_token": samples[-1]["token"],
                             "name": f"scene-{scene + 1:04d}", "description": "synthetic"})
-
-os.makedirs(os.path.join(DATAROOT, VERSION), exist_ok=True)
-for name, rows in tables.items():
-    with open(os.path.join(DATAROOT, VERSION, name + ".json"), "w") as f:
-        json.dump(rows, f, indent=0)
 
 DETECTION_NAMES = ["car", "pedestrian", "traffic_cone", "bus", "bicycle", "truck"]
 results = {}
@@ -170,9 +116,7 @@ for sample in tables["sample"]:
                       "velocity": [0.0, 0.0], "detection_name": rng.choice(DETECTION_NAMES),
                       "detection_score": rng.uniform(0.05, 1.0), "attribute_name": ""})
     results[sample["token"]] = boxes
-with open(os.path.join(DATAROOT, "results.json"), "w") as f:
-    json.dump({"meta": {"use_lidar": True, "use_camera": False, "use_radar": False, "use_map": False,
-                        "use_external": False}, "results": results}, f)
+write(DATAROOT, results)
 
 # The devkit's reading.
 from nuscenes.eval.common.config import config_factory  # noqa: E402

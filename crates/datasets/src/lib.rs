@@ -65,6 +65,9 @@ pub struct Dataset {
     /// `levels[i][j]`: the Waymo difficulty level (1 or 2) of frame `i`'s ground truth `j`;
     /// 1 throughout for the formats without one.
     pub levels: Vec<Vec<u8>>,
+    /// nuScenes: each frame's boxes as its devkit's evaluation compares them, in the global
+    /// frame with heights, velocities and attributes ([`nuscenes`], "nuScenes' own metrics").
+    pub nuscenes: Option<Vec<egolab_official::nuscenes::Sample>>,
 }
 
 /// Every frame of `input`, sequence by sequence, each sequence's frames by time.
@@ -79,13 +82,16 @@ pub fn read(input: &Input, timing: &Timing, ego: &EgoShape) -> Result<Dataset, D
             timing.dt_s, timing.horizon_s
         )));
     }
-    let sequences = match input {
-        Input::Waymo(i) => waymo::read(i)?,
-        Input::Nuscenes(i) => nuscenes::read(i)?,
-        Input::Av2(i) => av2::read(i)?,
-        Input::Kitti(i) => kitti::read(i)?,
+    let (sequences, nuscenes) = match input {
+        Input::Waymo(i) => (waymo::read(i)?, None),
+        Input::Nuscenes(i) => {
+            let read = nuscenes::read(i)?;
+            (read.sequences, Some(read.samples))
+        }
+        Input::Av2(i) => (av2::read(i)?, None),
+        Input::Kitti(i) => (kitti::read(i)?, None),
     };
-    let mut dataset = Dataset { frames: Vec::new(), levels: Vec::new() };
+    let mut dataset = Dataset { frames: Vec::new(), levels: Vec::new(), nuscenes };
     for (path, sequence) in &sequences {
         dataset.frames.extend(timeline::frames(path, sequence, timing, ego)?);
         // One frame per instant, its ground truths in the instant's order.
@@ -94,5 +100,6 @@ pub fn read(input: &Input, timing: &Timing, ego: &EgoShape) -> Result<Dataset, D
         );
     }
     debug_assert_eq!(dataset.frames.len(), dataset.levels.len());
+    debug_assert!(dataset.nuscenes.as_ref().is_none_or(|n| n.len() == dataset.frames.len()));
     Ok(dataset)
 }

@@ -23,8 +23,17 @@
 //!   translation as the devkit does, is dropped;
 //! - points: a ground truth with no lidar or radar point is dropped.
 //!
-//! The devkit's fourth filter, bicycles and motorcycles inside a bicycle rack's box, is not
-//! applied (egolab says so; on the validation set it touches a few hundred boxes).
+//! - racks: a bicycle or motorcycle (either side) whose centre lies in the 3-D box of one of
+//!   its sample's `static_object.bicycle_rack` annotations (faces included) is dropped.
+//!
+//! # nuScenes' own metrics
+//! Beside the frames, [`read`] gives each sample's boxes as the devkit's evaluation compares
+//! them ([`egolab_official::nuscenes::Sample`]): in the global frame (centre x-y, the
+//! rotation's yaw), `size` as it is, the results' `velocity` and `attribute_name`, and for a
+//! ground truth the devkit's `box_velocity` (the centred difference of its neighbouring
+//! annotations' translations over their samples' times, one-sided at a track's ends, unknown
+//! alone or beyond 1.5 s, 3 s centred) and its one attribute (none: unknown; two: an error,
+//! as in the devkit).
 //!
 //! # Split
 //! The devkit's scene lists per split (`nuscenes.utils.splits`) are not copied into egolab:
@@ -35,6 +44,7 @@
 use crate::DatasetError;
 use crate::rotation::{Pose3, Quat};
 use crate::timeline::{Cuboid, Detected, Instant, Labelled, Sequence};
+use egolab_official::nuscenes::{EvalBox, Sample};
 use serde::Deserialize;
 use serde::de::{DeserializeOwned, SeqAccess, Visitor};
 use std::collections::{BTreeMap, HashMap, HashSet};
@@ -49,12 +59,14 @@ pub struct Filters {
     pub range: bool,
     /// Drop ground truths without points.
     pub points: bool,
+    /// Drop bicycles and motorcycles in bicycle racks.
+    pub racks: bool,
 }
 
 impl Default for Filters {
-    /// All three, as the devkit's evaluation applies them.
+    /// All four, as the devkit's evaluation applies them.
     fn default() -> Self {
-        Filters { classes: true, range: true, points: true }
+        Filters { classes: true, range: true, points: true, racks: true }
     }
 }
 
@@ -160,6 +172,7 @@ struct SceneRow {
 struct SampleRow {
     token: String,
     scene_token: String,
+    timestamp: i64,
 }
 
 #[derive(Deserialize)]
@@ -184,8 +197,9 @@ struct SensorRow {
     channel: String,
 }
 
+/// A `category` or `attribute` row.
 #[derive(Deserialize)]
-struct CategoryRow {
+struct NamedRow {
     token: String,
     name: String,
 }
@@ -207,6 +221,10 @@ struct AnnotationRow {
     rotation: [f64; 4],
     num_lidar_pts: i64,
     num_radar_pts: i64,
+    prev: String,
+    next: String,
+    #[serde(default)]
+    attribute_tokens: Vec<String>,
 }
 
 #[derive(Deserialize)]
@@ -222,6 +240,10 @@ struct ResultBox {
     rotation: [f64; 4],
     detection_name: String,
     detection_score: f64,
+    #[serde(default)]
+    velocity: Option<[f64; 2]>,
+    #[serde(default)]
+    attribute_name: Option<String>,
 }
 
 fn table(input: &Input, name: &str) -> PathBuf {
@@ -256,8 +278,8 @@ pub fn to_ego(ego: &Pose3, translation: [f64; 3], size: [f64; 3], rotation: Quat
     }
 }
 
-/// The sequences of `input`: one per scene (in the scene table's order), frames by time.
-pub fn read(input: &Input) -> Result<Vec<(PathBuf, Sequence)>, DatasetError> {
+/// The sequences of `input` and their samples' boxes for nuScenes' metrics.
+pub fn read(input: &Input) -> Result<Read, DatasetError> {
     let version_dir = input.dataroot.join(&input.version);
     if !version_dir.is_dir() {
         return Err(DatasetError::Usage(format!(
@@ -384,18 +406,26 @@ pub fn read(input: &Input) -> Result<Vec<(PathBuf, Sequence)>, DatasetError> {
             .push((sweep.timestamp * 1000, pose.pose2()));
     }
 
-    let categories: HashMap<String, String> = read_all::<CategoryRow>(&table(input, "category"))?
-        .into_iter()
-        .map(|c| (c.token, c.name))
-        .collect();
+    let names = |name: &str| -> Result<HashMap<String, String>, DatasetError> {
+        Ok(read_all::<NamedRow>(&table(input, name))?
+            .into_iter()
+            .map(|c| (c.token, c.name))
+            .collect())
+    };
+    let categories = names("category")?;
+    let attribute_names = names("attribute")?;
     let instance_class: HashMap<String, String> = read_all::<TokenLink>(&table(input, "instance"))?
         .into_iter()
         .filter_map(|i| categories.get(&i.link).map(|name| (i.token, name.clone())))
         .collect();
+    let sample_time: HashMap<&str, i64> =
+        samples.iter().map(|s| (s.token.as_str(), s.timestamp)).collect();
 
-    // Instants by scene, then time.
+    // Instants by scene, then time; each sample's boxes for nuScenes' metrics.
     let mut by_scene: HashMap<&str, BTreeMap<i64, Instant>> = HashMap::new();
+    let mut native: HashMap<&str, Sample> = HashMap::new();
     for (sample, (time_ns, _)) in &key_frames {
+        native.insert(sample, Sample::default());
         by_scene.entry(sample_scene[sample]).or_default().insert(
             *time_ns,
             Instant {
@@ -417,6 +447,35 @@ pub fn read(input: &Input) -> Result<Vec<(PathBuf, Sequence)>, DatasetError> {
         let d = (t[0] - ego.t[0]).hypot(t[1] - ego.t[1]);
         !input.filters.range || class_range(class).is_none_or(|r| d < r)
     };
+    // The devkit's bicycle-rack filter: a rack's box as a pose and its half extents.
+    let mut racks: HashMap<String, Vec<(Pose3, [f64; 3])>> = HashMap::new();
+    let in_rack = |racks: &HashMap<String, Vec<(Pose3, [f64; 3])>>,
+                   sample: &str,
+                   class: &str,
+                   t: [f64; 3]| {
+        input.filters.racks
+            && matches!(class, "bicycle" | "motorcycle")
+            && racks.get(sample).is_some_and(|boxes| {
+                boxes.iter().any(|(pose, half)| {
+                    pose.to_local(t).iter().zip(half).all(|(c, h)| c.abs() <= *h)
+                })
+            })
+    };
+    let global_box = |class: &str, translation: [f64; 3], size: [f64; 3], q: Quat| EvalBox {
+        class: class.to_owned(),
+        centre: [translation[0], translation[1]],
+        size,
+        yaw: q.yaw(),
+        velocity: None,
+        attribute: None,
+        score: 0.0,
+    };
+    // Every annotation of the kept scenes (filtered or not: box_velocity reads the
+    // neighbours as they are): translation, its sample's time, prev, next.
+    let mut track_points: HashMap<String, ([f64; 3], i64, String, String)> = HashMap::new();
+    // The ground truths the filters keep, but for the racks (known once every annotation is
+    // read): sample, annotation token, centre, label, box.
+    let mut kept: Vec<(String, String, [f64; 3], Labelled, EvalBox)> = Vec::new();
     let annotations_path = table(input, "sample_annotation");
     let mut annotation_errors: Option<DatasetError> = None;
     stream_table(&annotations_path, |row: AnnotationRow| {
@@ -429,7 +488,7 @@ pub fn read(input: &Input) -> Result<Vec<(PathBuf, Sequence)>, DatasetError> {
         if !kept_scenes.contains(scene) {
             return Ok(());
         }
-        let Some((time_ns, ego)) = key_frames.get(row.sample_token.as_str()) else {
+        let Some((_, ego)) = key_frames.get(row.sample_token.as_str()) else {
             annotation_errors.get_or_insert_with(|| {
                 missing_key_frame(
                     &annotations_path,
@@ -446,9 +505,22 @@ pub fn read(input: &Input) -> Result<Vec<(PathBuf, Sequence)>, DatasetError> {
         if row.size.iter().any(|s| *s < 0.0) {
             return Err(at("size has a negative value"));
         }
+        let [w, x, y, z] = row.rotation;
+        let q = Quat::new(w, x, y, z).ok_or_else(|| at("rotation is zero"))?;
+        track_points.insert(
+            row.token.clone(),
+            (row.translation, sample_time[row.sample_token.as_str()], row.prev, row.next),
+        );
         let category = instance_class
             .get(&row.instance_token)
             .ok_or_else(|| at("its instance has no category"))?;
+        if category == "static_object.bicycle_rack" {
+            let half = [row.size[1] / 2.0, row.size[0] / 2.0, row.size[2] / 2.0];
+            racks
+                .entry(row.sample_token.clone())
+                .or_default()
+                .push((Pose3 { t: row.translation, q }, half));
+        }
         let class = if input.filters.classes {
             match detection_class(category) {
                 Some(c) => c.to_owned(),
@@ -463,19 +535,64 @@ pub fn read(input: &Input) -> Result<Vec<(PathBuf, Sequence)>, DatasetError> {
         if !in_range(&class, ego, row.translation) {
             return Ok(());
         }
-        let [w, x, y, z] = row.rotation;
-        let q = Quat::new(w, x, y, z).ok_or_else(|| at("rotation is zero"))?;
-        let instant = by_scene.get_mut(scene).and_then(|s| s.get_mut(time_ns)).expect("made above");
-        instant.ground_truth.push(Labelled {
+        let attribute = match row.attribute_tokens.as_slice() {
+            [] => None,
+            [token] => Some(
+                attribute_names
+                    .get(token)
+                    .ok_or_else(|| at(&format!("no attribute has the token {token:?}")))?
+                    .clone(),
+            ),
+            _ => return Err(at("more than one attribute (the devkit refuses these too)")),
+        };
+        let eval_box = EvalBox { attribute, ..global_box(&class, row.translation, row.size, q) };
+        let label = Labelled {
             id: row.instance_token,
             class: Some(class),
             cuboid: to_ego(ego, row.translation, row.size, q),
             level: 1,
-        });
+        };
+        kept.push((row.sample_token, row.token, row.translation, label, eval_box));
         Ok(())
     })?;
     if let Some(e) = annotation_errors {
         return Err(e);
+    }
+    // The devkit's `box_velocity` (module docs).
+    let velocity = |token: &str| -> Result<Option<[f64; 2]>, DatasetError> {
+        let point = |token: &str| {
+            track_points.get(token).ok_or_else(|| {
+                DatasetError::invalid(
+                    &annotations_path,
+                    format!("prev or next {token:?}"),
+                    "no such sample_annotation in the scene".to_owned(),
+                )
+            })
+        };
+        let current = point(token)?;
+        let (has_prev, has_next) = (!current.2.is_empty(), !current.3.is_empty());
+        if !has_prev && !has_next {
+            return Ok(None);
+        }
+        let first = if has_prev { point(&current.2)? } else { current };
+        let last = if has_next { point(&current.3)? } else { current };
+        let time_diff = 1e-6 * last.1 as f64 - 1e-6 * first.1 as f64;
+        let max_time_diff = if has_prev && has_next { 3.0 } else { 1.5 };
+        Ok((time_diff <= max_time_diff)
+            .then(|| [0, 1].map(|i| (last.0[i] - first.0[i]) / time_diff)))
+    };
+    for (sample, token, translation, label, eval_box) in kept {
+        let class = label.class.as_deref().expect("set above");
+        if in_rack(&racks, &sample, class, translation) {
+            continue;
+        }
+        let eval_box = EvalBox { velocity: velocity(&token)?, ..eval_box };
+        let time_ns = key_frames[sample.as_str()].0;
+        let scene = sample_scene[sample.as_str()];
+        let instant =
+            by_scene.get_mut(scene).and_then(|s| s.get_mut(&time_ns)).expect("made above");
+        instant.ground_truth.push(label);
+        native.get_mut(sample.as_str()).expect("made above").ground_truth.push(eval_box);
     }
     for (key, boxes) in &results.results {
         let Some((time_ns, ego)) = key_frames.get(key.as_str()) else {
@@ -485,6 +602,7 @@ pub fn read(input: &Input) -> Result<Vec<(PathBuf, Sequence)>, DatasetError> {
             .get_mut(sample_scene[key.as_str()])
             .and_then(|s| s.get_mut(time_ns))
             .expect("made above");
+        let sample = native.get_mut(key.as_str()).expect("made above");
         for (i, b) in boxes.iter().enumerate() {
             let bad = |problem: String| {
                 DatasetError::invalid(results_path, format!("results[{key:?}][{i}]"), problem)
@@ -493,6 +611,7 @@ pub fn read(input: &Input) -> Result<Vec<(PathBuf, Sequence)>, DatasetError> {
                 .and_then(|()| finite(&b.size, "size"))
                 .and_then(|()| finite(&b.rotation, "rotation"))
                 .and_then(|()| finite(&[b.detection_score], "detection_score"))
+                .and_then(|()| b.velocity.map_or(Ok(()), |v| finite(&v, "velocity")))
                 .map_err(bad)?;
             if b.size.iter().any(|s| *s < 0.0) {
                 return Err(bad("size has a negative value".into()));
@@ -509,7 +628,9 @@ pub fn read(input: &Input) -> Result<Vec<(PathBuf, Sequence)>, DatasetError> {
                     b.detection_name
                 )));
             }
-            if !in_range(&b.detection_name, ego, b.translation) {
+            if !in_range(&b.detection_name, ego, b.translation)
+                || in_rack(&racks, key, &b.detection_name, b.translation)
+            {
                 continue;
             }
             let [w, x, y, z] = b.rotation;
@@ -519,18 +640,32 @@ pub fn read(input: &Input) -> Result<Vec<(PathBuf, Sequence)>, DatasetError> {
                 class: Some(b.detection_name.clone()),
                 cuboid: to_ego(ego, b.translation, b.size, q),
             });
+            sample.detections.push(EvalBox {
+                velocity: b.velocity,
+                attribute: b.attribute_name.clone().filter(|a| !a.is_empty()),
+                score: b.detection_score,
+                ..global_box(&b.detection_name, b.translation, b.size, q)
+            });
         }
     }
     let mut sequences = Vec::new();
+    let mut samples = Vec::new();
     for scene in &scenes {
         let Some(instants) = by_scene.remove(scene.token.as_str()) else { continue };
         let mut track = tracks.remove(scene.token.as_str()).unwrap_or_default();
         track.sort_by_key(|p| p.0);
         track.dedup_by_key(|p| p.0);
-        sequences.push((
-            annotations_path.clone(),
-            Sequence { instants: instants.into_values().collect(), ego_track: Some(track) },
-        ));
+        let instants: Vec<Instant> = instants.into_values().collect();
+        samples.extend(instants.iter().map(|i| native.remove(i.id.as_str()).expect("made above")));
+        sequences.push((annotations_path.clone(), Sequence { instants, ego_track: Some(track) }));
     }
-    Ok(sequences)
+    Ok(Read { sequences, samples })
+}
+
+/// What [`read`] gives.
+pub struct Read {
+    /// One sequence per scene (in the scene table's order), frames by time.
+    pub sequences: Vec<(PathBuf, Sequence)>,
+    /// Each instant's boxes for nuScenes' metrics, in the sequences' order.
+    pub samples: Vec<Sample>,
 }

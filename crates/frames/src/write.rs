@@ -2,6 +2,7 @@
 //! the order of its example, undefined values as `null`, floats in shortest round-trip form.
 
 use egolab_metrics::{CollisionTruth, Config, Interp, IouRegion, PairResult, Report};
+use egolab_official::nuscenes::{self, NuscenesReport};
 use egolab_official::waymo::{CLASSES, LEVELS, WaymoConfig, WaymoReport};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -34,6 +35,68 @@ struct Output<'a> {
     waymo: Option<WaymoOut>,
     #[serde(skip_serializing_if = "Option::is_none")]
     waymo_let: Option<WaymoOut>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    nuscenes: Option<NuscenesOut<'a>>,
+}
+
+/// `nuscenes` (`--metrics nuscenes`): the devkit's `metrics_summary.json` keys
+/// (docs/metrics.md), `null` for what was not computed.
+#[derive(Serialize)]
+struct NuscenesOut<'a> {
+    config: NuscenesConfigOut<'a>,
+    label_aps: BTreeMap<&'a str, BTreeMap<&'static str, f64>>,
+    mean_dist_aps: &'a BTreeMap<String, f64>,
+    mean_ap: Option<f64>,
+    label_tp_errors: BTreeMap<&'a str, BTreeMap<&'static str, Option<f64>>>,
+    tp_errors: BTreeMap<&'static str, Option<f64>>,
+    tp_scores: BTreeMap<&'static str, Option<f64>>,
+    nd_score: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct NuscenesConfigOut<'a> {
+    classes: Vec<&'a str>,
+    dist_fcn: &'static str,
+    dist_ths: [f64; 4],
+    dist_th_tp: f64,
+    min_recall: f64,
+    min_precision: f64,
+    mean_ap_weight: f64,
+}
+
+/// The devkit's keys of its thresholds (`json.dump` of the floats).
+const DIST_TH_KEYS: [&str; 4] = ["0.5", "1.0", "2.0", "4.0"];
+
+fn nuscenes_out(report: &NuscenesReport) -> NuscenesOut<'_> {
+    let by_metric = |values: &[Option<f64>; 5]| -> BTreeMap<&'static str, Option<f64>> {
+        nuscenes::TP_METRICS.iter().copied().zip(values.iter().copied()).collect()
+    };
+    NuscenesOut {
+        config: NuscenesConfigOut {
+            classes: report.classes.iter().map(String::as_str).collect(),
+            dist_fcn: "center_distance",
+            dist_ths: nuscenes::DIST_THS,
+            dist_th_tp: nuscenes::DIST_THS[2],
+            min_recall: nuscenes::MIN_RECALL,
+            min_precision: nuscenes::MIN_PRECISION,
+            mean_ap_weight: nuscenes::MEAN_AP_WEIGHT,
+        },
+        label_aps: report
+            .label_aps
+            .iter()
+            .map(|(c, aps)| (c.as_str(), DIST_TH_KEYS.iter().copied().zip(*aps).collect()))
+            .collect(),
+        mean_dist_aps: &report.mean_dist_aps,
+        mean_ap: report.mean_ap,
+        label_tp_errors: report
+            .label_tp_errors
+            .iter()
+            .map(|(c, errors)| (c.as_str(), by_metric(errors)))
+            .collect(),
+        tp_errors: by_metric(&report.tp_errors),
+        tp_scores: by_metric(&report.tp_scores),
+        nd_score: report.nd_score,
+    }
 }
 
 /// `waymo` (`--metrics waymo`): docs/metrics.md.
@@ -244,7 +307,7 @@ pub fn write_metrics_json(
     report: &Report,
     pairs: &[NamedPair],
 ) -> std::io::Result<()> {
-    write_metrics_json_with(out, config, report, pairs, None)
+    write_metrics_json_with(out, config, report, pairs, None, None)
 }
 
 /// Waymo's results of one configuration, for the output.
@@ -252,13 +315,14 @@ pub type WaymoResults<'a> = (&'a WaymoConfig, &'a WaymoReport);
 
 /// [`write_metrics_json`] with the other metric families asked for (`--metrics`): Waymo's
 /// AP and APH under the top-level key `waymo`, its LET-AP, LET-APH and LET-APL under
-/// `waymo_let`.
+/// `waymo_let`, nuScenes' mAP, TP errors and NDS under `nuscenes`.
 pub fn write_metrics_json_with(
     out: &mut dyn Write,
     config: &Config,
     report: &Report,
     pairs: &[NamedPair],
     waymo: Option<(WaymoResults<'_>, WaymoResults<'_>)>,
+    nuscenes: Option<&NuscenesReport>,
 ) -> std::io::Result<()> {
     let output = Output {
         format: METRICS_FORMAT,
@@ -343,6 +407,7 @@ pub fn write_metrics_json_with(
         }),
         waymo: waymo.map(|((c, r), _)| waymo_out(c, r)),
         waymo_let: waymo.map(|(_, (c, r))| waymo_out(c, r)),
+        nuscenes: nuscenes.map(nuscenes_out),
     };
     serde_json::to_writer_pretty(&mut *out, &output).map_err(std::io::Error::from)?;
     out.write_all(b"\n")
