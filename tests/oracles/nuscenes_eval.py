@@ -20,7 +20,7 @@ import random
 import sys
 import tempfile
 
-from nuscenes_tables import VERSION, add, common, finish_instances, quat, tables, token, write
+from nuscenes_tables import VERSION, add, common, finish_instances, quat, sweeps, tables, token, write
 
 DATAROOT, SEED = sys.argv[1], int(sys.argv[2])
 rng = random.Random(SEED)
@@ -91,22 +91,7 @@ for scene, name in enumerate(["scene-0103", "scene-0916"]):
         t_us = T0 + scene * 100_000_000 + i * 500_000
         sample = {"token": token("sample"), "timestamp": t_us, "scene_token": scene_token}
         add("sample", sample, samples)
-        for j in range(10):
-            ts = t_us + j * 50_000
-            translation, rotation = ego_at(scene, (ts - T0) / 1e6)
-            pose = {"token": token("pose"), "timestamp": ts, "translation": translation, "rotation": rotation}
-            tables["ego_pose"].append(pose)
-            add("sample_data", {"token": token("sd"), "sample_token": sample["token"], "ego_pose_token": pose["token"],
-                                "calibrated_sensor_token": sensors["LIDAR_TOP"], "timestamp": ts,
-                                "fileformat": "pcd", "is_key_frame": j == 0, "height": 0, "width": 0,
-                                "filename": f"samples/LIDAR_TOP/{ts}.pcd.bin"}, lidar_chain)
-        cam_pose = {"token": token("pose"), "timestamp": t_us + 10_000, "translation": [0.0, 0.0, 0.0],
-                    "rotation": [1.0, 0.0, 0.0, 0.0]}
-        tables["ego_pose"].append(cam_pose)
-        add("sample_data", {"token": token("sd"), "sample_token": sample["token"], "ego_pose_token": cam_pose["token"],
-                            "calibrated_sensor_token": sensors["CAM_FRONT"], "timestamp": t_us + 10_000,
-                            "fileformat": "jpg", "is_key_frame": True, "height": 900, "width": 1600,
-                            "filename": f"samples/CAM_FRONT/{t_us}.jpg"}, cam_chain)
+        sweeps(sample, lambda ts: ego_at(scene, (ts - T0) / 1e6), sensors, lidar_chain, cam_chain)
         # Objects move about where the ego is mid-scene (their own velocities are global).
         origin, _ = ego_at(scene, (T0 + scene * 100_000_000 + KEY_FRAMES * 250_000 - T0) / 1e6)
         for inst in instances:

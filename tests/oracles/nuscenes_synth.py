@@ -28,7 +28,7 @@ import sys
 import numpy as np
 from pyquaternion import Quaternion
 
-from nuscenes_tables import VERSION, add, common, finish_instances, quat, tables, token, write
+from nuscenes_tables import VERSION, add, common, finish_instances, quat, sweeps, tables, token, write
 
 DATAROOT, SEED = sys.argv[1], int(sys.argv[2])
 rng = random.Random(SEED)
@@ -68,24 +68,7 @@ for scene in range(2):
         sample = {"token": token("sample"), "timestamp": t_us, "scene_token": scene_token, "data": None}
         sample.pop("data")
         add("sample", sample, samples)
-        # LIDAR_TOP at 20 Hz: the key frame, then 9 sweeps before the next sample (the last
-        # sample's after it too, as a scene's recording runs on); a camera at 12 Hz.
-        for j in range(10):
-            ts = t_us + j * 50_000
-            translation, rotation = ego_at(scene, (ts - T0) / 1e6)
-            pose = {"token": token("pose"), "timestamp": ts, "translation": translation, "rotation": rotation}
-            tables["ego_pose"].append(pose)
-            add("sample_data", {"token": token("sd"), "sample_token": sample["token"], "ego_pose_token": pose["token"],
-                                "calibrated_sensor_token": sensors["LIDAR_TOP"], "timestamp": ts,
-                                "fileformat": "pcd", "is_key_frame": j == 0, "height": 0, "width": 0,
-                                "filename": f"samples/LIDAR_TOP/{ts}.pcd.bin"}, lidar_chain)
-        cam_pose = {"token": token("pose"), "timestamp": t_us + 10_000, "translation": [0.0, 0.0, 0.0],
-                    "rotation": [1.0, 0.0, 0.0, 0.0]}
-        tables["ego_pose"].append(cam_pose)
-        add("sample_data", {"token": token("sd"), "sample_token": sample["token"], "ego_pose_token": cam_pose["token"],
-                            "calibrated_sensor_token": sensors["CAM_FRONT"], "timestamp": t_us + 10_000,
-                            "fileformat": "jpg", "is_key_frame": True, "height": 900, "width": 1600,
-                            "filename": f"samples/CAM_FRONT/{t_us}.jpg"}, cam_chain)
+        sweeps(sample, lambda ts: ego_at(scene, (ts - T0) / 1e6), sensors, lidar_chain, cam_chain)
         ego_t, _ = ego_at(scene, (t_us - T0) / 1e6)
         for n, inst in enumerate(instances):
             if n == 7 and i == 2:

@@ -58,6 +58,30 @@ def common(categories):
     return category_token, sensors, log
 
 
+def sweeps(sample, pose_at, sensors, lidar_chain, cam_chain):
+    """The sample's sensor data: LIDAR_TOP at 20 Hz, the key frame then 9 sweeps before the next
+    sample (the last sample's after it too, as a scene's recording runs on), each with its ego
+    pose `pose_at(timestamp) -> (translation, rotation)`; and a camera frame whose pose must be
+    ignored."""
+    t_us = sample["timestamp"]
+    for j in range(10):
+        ts = t_us + j * 50_000
+        translation, rotation = pose_at(ts)
+        pose = {"token": token("pose"), "timestamp": ts, "translation": translation, "rotation": rotation}
+        tables["ego_pose"].append(pose)
+        add("sample_data", {"token": token("sd"), "sample_token": sample["token"], "ego_pose_token": pose["token"],
+                            "calibrated_sensor_token": sensors["LIDAR_TOP"], "timestamp": ts,
+                            "fileformat": "pcd", "is_key_frame": j == 0, "height": 0, "width": 0,
+                            "filename": f"samples/LIDAR_TOP/{ts}.pcd.bin"}, lidar_chain)
+    cam_pose = {"token": token("pose"), "timestamp": t_us + 10_000, "translation": [0.0, 0.0, 0.0],
+                "rotation": [1.0, 0.0, 0.0, 0.0]}
+    tables["ego_pose"].append(cam_pose)
+    add("sample_data", {"token": token("sd"), "sample_token": sample["token"], "ego_pose_token": cam_pose["token"],
+                        "calibrated_sensor_token": sensors["CAM_FRONT"], "timestamp": t_us + 10_000,
+                        "fileformat": "jpg", "is_key_frame": True, "height": 900, "width": 1600,
+                        "filename": f"samples/CAM_FRONT/{t_us}.jpg"}, cam_chain)
+
+
 def finish_instances(instances):
     """Fills each instance's annotation count and ends from its `_chain`, drops the `_` keys."""
     for inst in instances:
