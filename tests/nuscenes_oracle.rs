@@ -222,6 +222,7 @@ fn nuscenes_metrics(dir: &Path, filters: &[&str]) -> Value {
 /// `DetectionEval` on two generated data sets (all ten classes; global-frame errors under a
 /// pitched and rolled ego; unknown ground-truth velocities and attributes; a bicycle in a
 /// rack). Without the rack filter the bicycles' AP is not the devkit's: the case is there.
+/// Without the class mapping the classes are the categories.
 #[test]
 fn metrics_equal_the_devkits_detection_eval() {
     for seed in [1, 2] {
@@ -235,5 +236,10 @@ fn metrics_equal_the_devkits_detection_eval() {
         assert!(nds > 0.3 && nds < 0.7, "a detector neither perfect nor useless: {nds}");
         let without_racks = nuscenes_metrics(&dir, &["--filters", "classes,range,points"]);
         assert_ne!(without_racks["mean_dist_aps"]["bicycle"], devkit["mean_dist_aps"]["bicycle"]);
+        // Categories not mapped: their own names are the classes (those of the ground truths).
+        let classes = nuscenes_metrics(&dir, &["--filters", "none"])["config"]["classes"].clone();
+        let classes: Vec<&str> =
+            classes.as_array().unwrap().iter().map(|c| c.as_str().unwrap()).collect();
+        assert!(classes.contains(&"vehicle.car") && classes.contains(&"animal"), "{classes:?}");
     }
 }

@@ -165,6 +165,12 @@ pub fn note(frames: &[Frame]) -> Option<&'static str> {
 }
 
 /// The frames of a data set's files, or `None` without `--format`.
+/// Whether `--format nuscenes` maps the categories to the devkit's ten detection classes (the
+/// `classes` filter: on unless `--filters` leaves it out).
+pub fn maps_nuscenes_classes(args: &DatasetArgs) -> anyhow::Result<bool> {
+    Ok(args.filters.as_deref().map(filters).transpose()?.unwrap_or_default().classes)
+}
+
 pub fn read(args: &DatasetArgs) -> anyhow::Result<Option<Dataset>> {
     let Some(input) = input(args)? else { return Ok(None) };
     let defaults = Timing::default();

@@ -8,7 +8,7 @@ use egolab_frames::{NamedPair, read_frames_with};
 use egolab_metrics::{
     CollisionTruth, Config, DistanceBucket, Evaluation, Frame, Interp, IouRegion,
 };
-use egolab_official::nuscenes::Sample;
+use egolab_official::nuscenes::{Classes, Sample};
 use egolab_official::{NuscenesAccumulator, NuscenesConfig, WaymoAccumulator, WaymoConfig};
 use rayon::prelude::*;
 use std::io::Read;
@@ -122,14 +122,19 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
     });
     let new_waymo = |c: &[WaymoConfig; 2]| c.clone().map(WaymoAccumulator::new);
     let mut waymo = waymo_config.as_ref().map(new_waymo);
-    // nuScenes' mAP, TP errors and NDS: the devkit's classes and boxes for nuScenes' files,
-    // any other input's own classes and bird's-eye boxes.
-    let nuscenes_config = args.metrics_include(MetricFamily::Nuscenes).then(|| {
-        match args.dataset.format_name().as_str() {
-            "nuscenes" => NuscenesConfig::devkit(),
-            _ => NuscenesConfig::frames(),
+    // nuScenes' mAP, TP errors and NDS: the devkit's classes and boxes for nuScenes' files
+    // (the categories' own names as classes when they are not mapped), any other input's own
+    // classes and bird's-eye boxes.
+    let nuscenes_config = match args.metrics_include(MetricFamily::Nuscenes) {
+        false => None,
+        true if args.dataset.format_name() != "nuscenes" => Some(NuscenesConfig::frames()),
+        true if crate::dataset::maps_nuscenes_classes(&args.dataset)? => {
+            Some(NuscenesConfig::devkit())
         }
-    });
+        true => {
+            Some(NuscenesConfig { classes: Classes::OfGroundTruth, ..NuscenesConfig::devkit() })
+        }
+    };
     let mut nuscenes = nuscenes_config.clone().map(NuscenesAccumulator::new);
     let evaluate_frame = |(frame, levels, native): Input| {
         let mut one = Evaluation::new(config.clone()).expect("the config was validated");
