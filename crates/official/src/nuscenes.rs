@@ -575,6 +575,54 @@ mod tests {
         assert_eq!(first.finish(), whole.finish());
     }
 
+    /// Twenty samples of two classes, seeded, with ties in score: merged in groupings
+    /// `((a + b) + c)` and `(a + (b + c))` they equal one accumulator of all twenty, records and
+    /// metrics.
+    #[test]
+    fn any_grouping_merges_to_the_whole() {
+        let mut state: u64 = 7;
+        let mut next = move || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let samples: Vec<Sample> = (0..20)
+            .map(|_| {
+                let mut boxes = |n: usize, scored: bool| -> Vec<EvalBox> {
+                    (0..n)
+                        .map(|_| EvalBox {
+                            class: if next() < 0.6 { "car".into() } else { "barrier".into() },
+                            centre: [8.0 * next(), 8.0 * next()],
+                            yaw: 6.0 * next(),
+                            // Scores on a coarse grid, so that some are equal.
+                            score: if scored { (10.0 * next()).floor() / 10.0 } else { 0.0 },
+                            ..car(0.0, 0.0)
+                        })
+                        .collect()
+                };
+                Sample { ground_truth: boxes(4, false), detections: boxes(5, true) }
+            })
+            .collect();
+        let accumulate = |range: std::ops::Range<usize>| {
+            let mut acc = NuscenesAccumulator::new(NuscenesConfig::frames());
+            samples[range].iter().for_each(|s| acc.add_sample(s));
+            acc
+        };
+        let whole = accumulate(0..20);
+        let (a, b, c) = (accumulate(0..7), accumulate(7..13), accumulate(13..20));
+        let mut left = a.clone();
+        left.merge(&b);
+        left.merge(&c);
+        let mut right = b.clone();
+        right.merge(&c);
+        let mut outer = a;
+        outer.merge(&right);
+        for merged in [&left, &outer] {
+            assert_eq!(format!("{merged:?}"), format!("{whole:?}"));
+            assert_eq!(merged.finish(), whole.finish());
+        }
+        assert!(whole.finish().mean_ap.unwrap() > 0.0, "the samples have matches");
+    }
+
     /// The devkit's `angle_diff`: the smallest difference, modulo pi for barriers.
     #[test]
     fn yaw_differences() {
