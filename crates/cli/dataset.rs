@@ -143,6 +143,7 @@ fn input(args: &DatasetArgs) -> anyhow::Result<Option<Input>> {
             },
             results: required(&args.results, "--results", format)?,
             filters: args.filters.as_deref().map(filters).transpose()?.unwrap_or_default(),
+            samples: false,
         }),
         DatasetFormat::Av2 => Input::Av2(av2::Input {
             annotations: required(&args.annotations, "--annotations", format)?,
@@ -165,14 +166,13 @@ pub fn note(frames: &[Frame]) -> Option<&'static str> {
 }
 
 /// The frames of a data set's files, or `None` without `--format`.
-/// Whether `--format nuscenes` maps the categories to the devkit's ten detection classes (the
-/// `classes` filter: on unless `--filters` leaves it out).
-pub fn maps_nuscenes_classes(args: &DatasetArgs) -> anyhow::Result<bool> {
-    Ok(args.filters.as_deref().map(filters).transpose()?.unwrap_or_default().classes)
-}
-
-pub fn read(args: &DatasetArgs) -> anyhow::Result<Option<Dataset>> {
-    let Some(input) = input(args)? else { return Ok(None) };
+/// The data set `args` name, if any; `nuscenes_samples`: with nuScenes' own boxes for its
+/// metrics (`--format nuscenes` only).
+pub fn read(args: &DatasetArgs, nuscenes_samples: bool) -> anyhow::Result<Option<Dataset>> {
+    let Some(mut input) = input(args)? else { return Ok(None) };
+    if let Input::Nuscenes(nuscenes) = &mut input {
+        nuscenes.samples = nuscenes_samples;
+    }
     let defaults = Timing::default();
     let timing = Timing {
         dt_s: args.dt.unwrap_or(defaults.dt_s),
@@ -198,7 +198,7 @@ pub fn convert(args: &ConvertArgs) -> anyhow::Result<u8> {
             "--format waymo|nuscenes|av2|kitti (docs/formats.md)",
         ));
     }
-    let frames = read(&args.dataset)?.expect("--format was given");
+    let frames = read(&args.dataset, false)?.expect("--format was given");
     if let Some(note) = note(&frames.frames) {
         eprintln!("egolab: note: {note}");
     }

@@ -8,7 +8,7 @@ use egolab_frames::{NamedPair, read_frames_with};
 use egolab_metrics::{
     CollisionTruth, Config, DistanceBucket, Evaluation, Frame, Interp, IouRegion,
 };
-use egolab_official::nuscenes::{Classes, Sample};
+use egolab_official::nuscenes::Sample;
 use egolab_official::{NuscenesAccumulator, NuscenesConfig, WaymoAccumulator, WaymoConfig};
 use rayon::prelude::*;
 use std::io::Read;
@@ -122,19 +122,13 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
     });
     let new_waymo = |c: &[WaymoConfig; 2]| c.clone().map(WaymoAccumulator::new);
     let mut waymo = waymo_config.as_ref().map(new_waymo);
-    // nuScenes' mAP, TP errors and NDS: the devkit's classes and boxes for nuScenes' files
-    // (the categories' own names as classes when they are not mapped), any other input's own
-    // classes and bird's-eye boxes.
-    let nuscenes_config = match args.metrics_include(MetricFamily::Nuscenes) {
-        false => None,
-        true if args.dataset.format_name() != "nuscenes" => Some(NuscenesConfig::frames()),
-        true if crate::dataset::maps_nuscenes_classes(&args.dataset)? => {
-            Some(NuscenesConfig::devkit())
-        }
-        true => {
-            Some(NuscenesConfig { classes: Classes::OfGroundTruth, ..NuscenesConfig::devkit() })
-        }
-    };
+    // nuScenes' mAP, TP errors and NDS: from the reader's own boxes and classes for nuScenes'
+    // files, any other input's own classes and bird's-eye boxes.
+    let with_nuscenes = args.metrics_include(MetricFamily::Nuscenes);
+    let mut dataset = crate::dataset::read(&args.dataset, with_nuscenes)?;
+    let native = dataset.as_mut().and_then(|d| d.nuscenes.take());
+    let nuscenes_config = with_nuscenes
+        .then(|| native.as_ref().map_or_else(NuscenesConfig::frames, |(config, _)| config.clone()));
     let mut nuscenes = nuscenes_config.clone().map(NuscenesAccumulator::new);
     let evaluate_frame = |(frame, levels, native): Input| {
         let mut one = Evaluation::new(config.clone()).expect("the config was validated");
@@ -176,7 +170,7 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
         pairs.extend(one.named);
     };
     let jobs = args.jobs.map(|n| n as usize);
-    let source = match (&args.frames, crate::dataset::read(&args.dataset)?) {
+    let source = match (&args.frames, dataset) {
         (_, Some(dataset)) => {
             let note = crate::dataset::note(&dataset.frames);
             if let (Some(note), true) = (note, args.json) {
@@ -186,7 +180,7 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
             // only a chunk's one-frame evaluations wait to be merged), merged in order, as a
             // file's frames are; each chunk's frames are dropped once evaluated.
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads(jobs)).build()?;
-            let mut native = dataset.nuscenes.map(Vec::into_iter);
+            let mut native = native.map(|(_, samples)| samples.into_iter());
             let mut inputs =
                 dataset.frames.into_iter().zip(dataset.levels.into_iter().map(Some)).map(
                     |(frame, levels)| (frame, levels, native.as_mut().and_then(Iterator::next)),

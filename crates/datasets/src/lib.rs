@@ -65,9 +65,10 @@ pub struct Dataset {
     /// `levels[i][j]`: the Waymo difficulty level (1 or 2) of frame `i`'s ground truth `j`;
     /// 1 throughout for the formats without one.
     pub levels: Vec<Vec<u8>>,
-    /// nuScenes: each frame's boxes as its devkit's evaluation compares them, in the global
-    /// frame with heights, velocities and attributes ([`nuscenes`], "nuScenes' own metrics").
-    pub nuscenes: Option<Vec<egolab_official::nuscenes::Sample>>,
+    /// nuScenes, when its `Input::samples` asks: how nuScenes' metrics evaluate this data, and
+    /// each frame's boxes as its devkit's evaluation compares them, in the global frame with
+    /// heights, velocities and attributes ([`nuscenes`], "nuScenes' own metrics").
+    pub nuscenes: Option<(egolab_official::NuscenesConfig, Vec<egolab_official::nuscenes::Sample>)>,
 }
 
 /// Every frame of `input`, sequence by sequence, each sequence's frames by time.
@@ -86,7 +87,7 @@ pub fn read(input: &Input, timing: &Timing, ego: &EgoShape) -> Result<Dataset, D
         Input::Waymo(i) => (waymo::read(i)?, None),
         Input::Nuscenes(i) => {
             let read = nuscenes::read(i)?;
-            (read.sequences, Some(read.samples))
+            (read.sequences, read.samples)
         }
         Input::Av2(i) => (av2::read(i)?, None),
         Input::Kitti(i) => (kitti::read(i)?, None),
@@ -100,6 +101,6 @@ pub fn read(input: &Input, timing: &Timing, ego: &EgoShape) -> Result<Dataset, D
         );
     }
     debug_assert_eq!(dataset.frames.len(), dataset.levels.len());
-    debug_assert!(dataset.nuscenes.as_ref().is_none_or(|n| n.len() == dataset.frames.len()));
+    debug_assert!(dataset.nuscenes.as_ref().is_none_or(|n| n.1.len() == dataset.frames.len()));
     Ok(dataset)
 }

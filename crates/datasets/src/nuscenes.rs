@@ -27,8 +27,8 @@
 //!   its sample's `static_object.bicycle_rack` annotations (faces included) is dropped.
 //!
 //! # nuScenes' own metrics
-//! Beside the frames, [`read`] gives each sample's boxes as the devkit's evaluation compares
-//! them ([`egolab_official::nuscenes::Sample`]): in the global frame (centre x-y, the
+//! Beside the frames, when [`Input::samples`] asks, [`read`] gives each sample's boxes as the
+//! devkit's evaluation compares them ([`egolab_official::nuscenes::Sample`]): in the global frame (centre x-y, the
 //! rotation's yaw), `size` as it is, the results' `velocity` and `attribute_name`, and for a
 //! ground truth the devkit's `box_velocity` (the centred difference of its neighbouring
 //! annotations' translations over their samples' times, one-sided at a track's ends, unknown
@@ -44,7 +44,7 @@
 use crate::DatasetError;
 use crate::rotation::{Pose3, Quat};
 use crate::timeline::{Cuboid, Detected, Instant, Labelled, Sequence};
-use egolab_official::nuscenes::{EvalBox, Sample};
+use egolab_official::nuscenes::{Classes, EvalBox, NuscenesConfig, Sample};
 use serde::Deserialize;
 use serde::de::{DeserializeOwned, SeqAccess, Visitor};
 use std::collections::{BTreeMap, HashMap, HashSet};
@@ -95,6 +95,9 @@ pub struct Input {
     pub results: PathBuf,
     /// The devkit's filters.
     pub filters: Filters,
+    /// Whether to give each sample's boxes for nuScenes' metrics ([`Read::samples`]); without
+    /// them a reader of the full data set holds no copy of every prediction.
+    pub samples: bool,
 }
 
 /// The detection class of a nuScenes category, as the devkit's
@@ -240,9 +243,7 @@ struct ResultBox {
     rotation: [f64; 4],
     detection_name: String,
     detection_score: f64,
-    #[serde(default)]
     velocity: Option<[f64; 2]>,
-    #[serde(default)]
     attribute_name: Option<String>,
 }
 
@@ -586,13 +587,15 @@ pub fn read(input: &Input) -> Result<Read, DatasetError> {
         if in_rack(&racks, &sample, class, translation) {
             continue;
         }
-        let eval_box = EvalBox { velocity: velocity(&token)?, ..eval_box };
         let time_ns = key_frames[sample.as_str()].0;
         let scene = sample_scene[sample.as_str()];
         let instant =
             by_scene.get_mut(scene).and_then(|s| s.get_mut(&time_ns)).expect("made above");
         instant.ground_truth.push(label);
-        native.get_mut(sample.as_str()).expect("made above").ground_truth.push(eval_box);
+        if input.samples {
+            let eval_box = EvalBox { velocity: velocity(&token)?, ..eval_box };
+            native.get_mut(sample.as_str()).expect("made above").ground_truth.push(eval_box);
+        }
     }
     for (key, boxes) in &results.results {
         let Some((time_ns, ego)) = key_frames.get(key.as_str()) else {
@@ -640,12 +643,14 @@ pub fn read(input: &Input) -> Result<Read, DatasetError> {
                 class: Some(b.detection_name.clone()),
                 cuboid: to_ego(ego, b.translation, b.size, q),
             });
-            sample.detections.push(EvalBox {
-                velocity: b.velocity,
-                attribute: b.attribute_name.clone().filter(|a| !a.is_empty()),
-                score: b.detection_score,
-                ..global_box(&b.detection_name, b.translation, b.size, q)
-            });
+            if input.samples {
+                sample.detections.push(EvalBox {
+                    velocity: b.velocity,
+                    attribute: b.attribute_name.clone().filter(|a| !a.is_empty()),
+                    score: b.detection_score,
+                    ..global_box(&b.detection_name, b.translation, b.size, q)
+                });
+            }
         }
     }
     let mut sequences = Vec::new();
@@ -659,13 +664,19 @@ pub fn read(input: &Input) -> Result<Read, DatasetError> {
         samples.extend(instants.iter().map(|i| native.remove(i.id.as_str()).expect("made above")));
         sequences.push((annotations_path.clone(), Sequence { instants, ego_track: Some(track) }));
     }
-    Ok(Read { sequences, samples })
+    // The devkit's ten classes when the categories are mapped to them, else the categories.
+    let config = match input.filters.classes {
+        true => NuscenesConfig::devkit(),
+        false => NuscenesConfig { classes: Classes::OfGroundTruth, ..NuscenesConfig::devkit() },
+    };
+    Ok(Read { sequences, samples: input.samples.then_some((config, samples)) })
 }
 
 /// What [`read`] gives.
 pub struct Read {
     /// One sequence per scene (in the scene table's order), frames by time.
     pub sequences: Vec<(PathBuf, Sequence)>,
-    /// Each instant's boxes for nuScenes' metrics, in the sequences' order.
-    pub samples: Vec<Sample>,
+    /// When [`Input::samples`] asks for them: how nuScenes' metrics evaluate these samples,
+    /// and each instant's boxes, in the sequences' order.
+    pub samples: Option<(NuscenesConfig, Vec<Sample>)>,
 }

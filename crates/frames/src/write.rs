@@ -44,7 +44,7 @@ struct Output<'a> {
 #[derive(Serialize)]
 struct NuscenesOut<'a> {
     config: NuscenesConfigOut<'a>,
-    label_aps: BTreeMap<&'a str, BTreeMap<&'static str, f64>>,
+    label_aps: BTreeMap<&'a str, BTreeMap<String, f64>>,
     mean_dist_aps: &'a BTreeMap<String, f64>,
     mean_ap: Option<f64>,
     label_tp_errors: BTreeMap<&'a str, BTreeMap<&'static str, Option<f64>>>,
@@ -64,9 +64,6 @@ struct NuscenesConfigOut<'a> {
     mean_ap_weight: f64,
 }
 
-/// The devkit's keys of its thresholds (`json.dump` of the floats).
-const DIST_TH_KEYS: [&str; 4] = ["0.5", "1.0", "2.0", "4.0"];
-
 fn nuscenes_out(report: &NuscenesReport) -> NuscenesOut<'_> {
     let by_metric = |values: &[Option<f64>; 5]| -> BTreeMap<&'static str, Option<f64>> {
         nuscenes::TP_METRICS.iter().copied().zip(values.iter().copied()).collect()
@@ -76,7 +73,7 @@ fn nuscenes_out(report: &NuscenesReport) -> NuscenesOut<'_> {
             classes: report.classes.iter().map(String::as_str).collect(),
             dist_fcn: "center_distance",
             dist_ths: nuscenes::DIST_THS,
-            dist_th_tp: nuscenes::DIST_THS[2],
+            dist_th_tp: nuscenes::DIST_TH_TP,
             min_recall: nuscenes::MIN_RECALL,
             min_precision: nuscenes::MIN_PRECISION,
             mean_ap_weight: nuscenes::MEAN_AP_WEIGHT,
@@ -84,7 +81,11 @@ fn nuscenes_out(report: &NuscenesReport) -> NuscenesOut<'_> {
         label_aps: report
             .label_aps
             .iter()
-            .map(|(c, aps)| (c.as_str(), DIST_TH_KEYS.iter().copied().zip(*aps).collect()))
+            .map(|(c, aps)| {
+                // The devkit's keys, Python's `str` of the thresholds: "0.5", "1.0", ...
+                let keys = nuscenes::DIST_THS.map(|t| format!("{t:?}"));
+                (c.as_str(), keys.into_iter().zip(*aps).collect())
+            })
             .collect(),
         mean_dist_aps: &report.mean_dist_aps,
         mean_ap: report.mean_ap,

@@ -69,6 +69,8 @@ pub const DETECTION_CLASSES: [&str; 10] = [
 pub const DIST_THS: [f64; 4] = [0.5, 1.0, 2.0, 4.0];
 /// The index in [`DIST_THS`] of the threshold (2 m) at which the TP errors are measured.
 const TP_TH: usize = 2;
+/// The threshold at which the TP errors are measured, metres (`dist_th_tp`).
+pub const DIST_TH_TP: f64 = DIST_THS[TP_TH];
 /// The true-positive errors, in the devkit's order.
 pub const TP_METRICS: [&str; 5] = ["trans_err", "scale_err", "orient_err", "vel_err", "attr_err"];
 const VEL: usize = 3;
