@@ -414,6 +414,9 @@ fn class_metrics(class: &str, records: &ClassRecords) -> ClassMetrics {
             (0..NELEM).map(|i| i as f64 * (1.0 / (NELEM - 1) as f64)).collect();
         recalls[NELEM - 1] = 1.0;
         let npos = records.ground_truths as f64;
+        let scores: Vec<f64> = sorted.iter().map(|r| r.score).collect();
+        // Recall 0.1 and below left out.
+        let first = (100.0 * MIN_RECALL).round() as usize + 1;
         for (k, ap) in aps.iter_mut().enumerate() {
             if !sorted.iter().any(|r| r.tp & (1 << k) != 0) {
                 continue; // no TP: AP 0, errors 1
@@ -429,16 +432,14 @@ fn class_metrics(class: &str, records: &ClassRecords) -> ClassMetrics {
                 prec.push(tp / (fp + tp));
                 rec.push(tp / npos);
             }
-            let scores: Vec<f64> = sorted.iter().map(|r| r.score).collect();
             let prec = interp(&recalls, &rec, &prec, None, Some(0.0));
-            let conf = interp(&recalls, &rec, &scores, None, Some(0.0));
-            let first = (100.0 * MIN_RECALL).round() as usize + 1;
             let clipped: Vec<f64> =
                 prec[first..].iter().map(|p| (p - MIN_PRECISION).max(0.0)).collect();
             *ap = clipped.iter().sum::<f64>() / clipped.len() as f64 / (1.0 - MIN_PRECISION);
             if k != TP_TH {
                 continue;
             }
+            let conf = interp(&recalls, &rec, &scores, None, Some(0.0));
             let matched: Vec<&Record> = sorted.iter().filter(|r| r.tp & (1 << k) != 0).collect();
             // Ascending confidence, as numpy.interp needs.
             let match_conf: Vec<f64> = matched.iter().rev().map(|r| r.score).collect();
