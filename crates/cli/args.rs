@@ -776,12 +776,17 @@ pub struct DatasetArgs {
     pub ego_ahead: Option<f64>,
 }
 
+impl DatasetFormat {
+    /// The name `--format` takes for it.
+    pub fn name(self) -> String {
+        self.to_possible_value().map_or_else(String::new, |v| v.get_name().to_owned())
+    }
+}
+
 impl DatasetArgs {
     /// The `--format` value as typed.
     pub fn format_name(&self) -> String {
-        self.format
-            .and_then(|f| f.to_possible_value())
-            .map_or_else(String::new, |v| v.get_name().to_owned())
+        self.format.map(DatasetFormat::name).unwrap_or_default()
     }
 }
 

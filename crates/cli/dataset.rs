@@ -12,15 +12,6 @@ fn usage(message: String, hint: &str) -> anyhow::Error {
     BadInput { message, details: vec![], hint: Some(hint.to_owned()) }.into()
 }
 
-fn name(format: DatasetFormat) -> &'static str {
-    match format {
-        DatasetFormat::Waymo => "waymo",
-        DatasetFormat::Nuscenes => "nuscenes",
-        DatasetFormat::Av2 => "av2",
-        DatasetFormat::Kitti => "kitti",
-    }
-}
-
 /// The data-set flags given, each with the formats it belongs to; one given for another
 /// format is refused (it would be silently ignored otherwise).
 fn check_flags(args: &DatasetArgs, format: Option<DatasetFormat>) -> anyhow::Result<()> {
@@ -56,9 +47,9 @@ fn check_flags(args: &DatasetArgs, format: Option<DatasetFormat>) -> anyhow::Res
                 ));
             }
             Some(f) if !formats.contains(&f) => {
-                let belongs: Vec<&str> = formats.iter().map(|f| name(*f)).collect();
+                let belongs: Vec<String> = formats.iter().map(|f| f.name()).collect();
                 return Err(usage(
-                    format!("{flag} is not read by --format {}", name(f)),
+                    format!("{flag} is not read by --format {}", f.name()),
                     &format!("{flag} belongs to --format {}", belongs.join(" or ")),
                 ));
             }
@@ -71,7 +62,7 @@ fn check_flags(args: &DatasetArgs, format: Option<DatasetFormat>) -> anyhow::Res
 fn required(value: &Option<PathBuf>, flag: &str, format: DatasetFormat) -> anyhow::Result<PathBuf> {
     value.clone().ok_or_else(|| {
         usage(
-            format!("--format {} needs {flag}", name(format)),
+            format!("--format {} needs {flag}", format.name()),
             "see egolab convert --help and docs/formats.md",
         )
     })
