@@ -284,7 +284,7 @@ fn read_objects(
 /// The ego poses of `--poses`: a CSV with the header
 /// `context_name,frame_timestamp_micros,x,y,heading` (the vehicle frame's origin and heading
 /// in the context's world frame, metres and radians; from the v2 `vehicle_pose` table's
-/// `world_from_vehicle` transform, x = t[3], y = t[7], heading = atan2(t[4], t[0])). Rows in
+/// `world_from_vehicle` transform, `x = t[3]`, `y = t[7]`, `heading = atan2(t[4], t[0])`). Rows in
 /// any order. Keyed by context.
 pub fn read_poses(path: &Path) -> Result<HashMap<String, Vec<(i64, Pose2)>>, DatasetError> {
     let text = std::fs::read_to_string(path).map_err(|e| DatasetError::io(path, e))?;

@@ -16,7 +16,7 @@
 //! # From the records to the metrics
 //! - Precision and recall after each prediction of the class (all samples, by descending
 //!   score), resampled at the 101 recalls `0, 0.01, ..., 1` as `numpy.interp` does
-//!   ([`interp`]; 0 beyond the highest recall), the confidence likewise;
+//!   (`crate::interp`; 0 beyond the highest recall), the confidence likewise;
 //!   AP = the mean of `max(precision - 0.1, 0)` over the recalls above 0.1, over 0.9.
 //! - A TP error: the running mean of the matched pairs' errors (at 2 m; an undefined error,
 //!   such as a ground truth's unknown velocity, is left out of the mean; all undefined: 1),
