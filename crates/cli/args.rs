@@ -322,11 +322,11 @@ pub struct StudyArgs {
         long,
         value_name = "NAMES",
         value_delimiter = ',',
-        default_value = "pvrcnn-like,pointpillars-like,mvf-like,mvf-5frame-like,gt-box"
+        default_values = egolab_study::correlation::DEFAULT_PRESETS
     )]
     pub presets: Vec<String>,
     /// Shape representations, comma-separated; the first goes with the primary preset.
-    #[arg(long, value_name = "SHAPES", value_delimiter = ',', default_value = "box,cvc,starpoly-learned,starpoly-oracle", value_parser = parse_shape)]
+    #[arg(long, value_name = "SHAPES", value_delimiter = ',', default_values_t = egolab_study::correlation::DEFAULT_SHAPES, value_parser = clap::value_parser!(egolab_scenario::ShapeKind))]
     pub shapes: Vec<egolab_scenario::ShapeKind>,
     /// Also write records.csv: every known pair at every time, for every configuration.
     #[arg(long)]
@@ -340,20 +340,6 @@ pub struct StudyArgs {
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
-}
-
-fn parse_shape(text: &str) -> Result<egolab_scenario::ShapeKind, String> {
-    use egolab_scenario::ShapeKind;
-    match text.trim() {
-        "box" => Ok(ShapeKind::Box),
-        "cvc" => Ok(ShapeKind::Cvc),
-        "starpoly-oracle" | "starpoly" => Ok(ShapeKind::StarpolyOracle),
-        "starpoly-fit" => Ok(ShapeKind::StarpolyFit),
-        "starpoly-learned" => Ok(ShapeKind::StarpolyLearned),
-        other => Err(format!(
-            "{other:?} is not a shape: use box, cvc, starpoly-oracle, starpoly-fit or starpoly-learned"
-        )),
-    }
 }
 
 #[derive(Debug, Args)]

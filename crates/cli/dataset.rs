@@ -69,26 +69,12 @@ fn required(value: &Option<PathBuf>, flag: &str, format: DatasetFormat) -> anyho
 }
 
 fn filters(text: &str) -> anyhow::Result<nuscenes::Filters> {
-    let mut filters =
-        nuscenes::Filters { classes: false, range: false, points: false, racks: false };
-    if text.trim() == "none" {
-        return Ok(filters);
-    }
-    for item in text.split(',').map(str::trim) {
-        match item {
-            "classes" => filters.classes = true,
-            "range" => filters.range = true,
-            "points" => filters.points = true,
-            "racks" => filters.racks = true,
-            other => {
-                return Err(usage(
-                    format!("--filters: {other:?} is not a filter"),
-                    "use a comma-separated list of classes, range, points and racks, or none",
-                ));
-            }
-        }
-    }
-    Ok(filters)
+    text.parse().map_err(|e| {
+        usage(
+            format!("--filters: {e}"),
+            "use a comma-separated list of classes, range, points and racks, or none",
+        )
+    })
 }
 
 /// The input the flags describe (`None`: no `--format`), refusing a flag of another format

@@ -4,12 +4,10 @@ use crate::args::{CollisionTruthArg, EvalArgs, InterpArg, IouRegionArg, MetricAr
 use crate::exit::{self, BadInput};
 use crate::{output, summary};
 use anyhow::Context;
-use egolab_frames::{NamedPair, read_frames_with};
-use egolab_metrics::{
-    CollisionTruth, Config, DistanceBucket, Evaluation, Frame, Interp, IouRegion,
-};
+use egolab_frames::{Evaluator, Families, read_frames_with};
+use egolab_metrics::{CollisionTruth, Config, DistanceBucket, Frame, Interp, IouRegion};
+use egolab_official::NuscenesConfig;
 use egolab_official::nuscenes::Sample;
-use egolab_official::{NuscenesAccumulator, NuscenesConfig, WaymoAccumulator, WaymoConfig};
 use rayon::prelude::*;
 use std::io::Read;
 use std::path::Path;
@@ -78,16 +76,6 @@ fn stream_frames<T: Send>(
         .with_context(|| format!("reading frames file {}", path.display()))
 }
 
-/// One frame's evaluations (egocentric, and Waymo's and nuScenes' when asked for), its known
-/// pairs' count and, for the JSON output, the pairs.
-struct Evaluated {
-    egocentric: Evaluation,
-    waymo: Option<[WaymoAccumulator; 2]>,
-    nuscenes: Option<NuscenesAccumulator>,
-    count: usize,
-    named: Vec<NamedPair>,
-}
-
 /// A frame and what its data set's reader knows beyond it: Waymo difficulty levels, nuScenes'
 /// own boxes.
 type Input = (Frame, Option<Vec<u8>>, Option<Sample>);
@@ -103,72 +91,29 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
         target.check_file()?;
     }
     let config = config(&args.metric)?;
-    let mut evaluation = Evaluation::new(config.clone())?;
-    // Per-pair results are kept only for the JSON output, which lists them; the summary
-    // needs their count alone.
-    let mut pairs: Vec<NamedPair> = Vec::new();
-    let mut n_pairs = 0;
-    // Each frame is evaluated on its own, on any thread, into a one-frame evaluation; merged
-    // in file order these equal, bit for bit, one evaluation of the whole file.
-    // Waymo's AP/APH and its LET-AP/APH/APL: two configurations, two accumulators.
-    let waymo_config = args.metrics_include(MetricFamily::Waymo).then(|| {
-        let mut plain = WaymoConfig::default();
-        for (c, class) in egolab_official::waymo::CLASSES.iter().enumerate() {
-            if let Some(&thr) = args.metric.iou_thr.by_class.get(*class) {
-                plain.iou_thresholds[c] = thr;
-            }
-        }
-        [plain, WaymoConfig::let_default()]
-    });
-    let new_waymo = |c: &[WaymoConfig; 2]| c.clone().map(WaymoAccumulator::new);
-    let mut waymo = waymo_config.as_ref().map(new_waymo);
     // nuScenes' mAP, TP errors and NDS: from the reader's own boxes and classes for nuScenes'
     // files, any other input's own classes and bird's-eye boxes.
     let with_nuscenes = args.metrics_include(MetricFamily::Nuscenes);
     let mut dataset = crate::dataset::read(&args.dataset, with_nuscenes)?;
     let native = dataset.as_mut().and_then(|d| d.nuscenes.take());
-    let nuscenes_config = with_nuscenes
-        .then(|| native.as_ref().map_or_else(NuscenesConfig::frames, |(config, _)| config.clone()));
-    let mut nuscenes = nuscenes_config.clone().map(NuscenesAccumulator::new);
+    let families = Families {
+        waymo: args.metrics_include(MetricFamily::Waymo).then(|| Families::waymo_for(&config)),
+        nuscenes: with_nuscenes.then(|| {
+            native.as_ref().map_or_else(NuscenesConfig::frames, |(config, _)| config.clone())
+        }),
+    };
+    // Per-pair results are kept only for the JSON output, which lists them; the summary
+    // needs their count alone.
+    let template = Evaluator::new(config, families, args.json)?;
+    // Each frame is evaluated on its own, on any thread, into a one-frame evaluation; merged
+    // in file order these equal, bit for bit, one evaluation of the whole file.
     let evaluate_frame = |(frame, levels, native): Input| {
-        let mut one = Evaluation::new(config.clone()).expect("the config was validated");
-        let results = one.add_frame(&frame);
-        let one_waymo = waymo_config.as_ref().map(|c| {
-            let mut w = new_waymo(c);
-            w.iter_mut().for_each(|w| w.add_frame(&frame, levels.as_deref()));
-            w
-        });
-        let one_nuscenes = nuscenes_config.as_ref().map(|c| {
-            let mut n = NuscenesAccumulator::new(c.clone());
-            n.add_sample(&native.unwrap_or_else(|| Sample::from_frame(&frame)));
-            n
-        });
-        let count = results.len();
-        let named: Vec<NamedPair> = if args.json {
-            results
-                .into_iter()
-                .map(|result| NamedPair {
-                    frame: frame.id().to_owned(),
-                    gt: frame.ground_truth()[result.gt_idx].id.clone(),
-                    result,
-                })
-                .collect()
-        } else {
-            Vec::new()
-        };
-        Evaluated { egocentric: one, waymo: one_waymo, nuscenes: one_nuscenes, count, named }
+        let mut one = template.empty();
+        one.add_frame(&frame, levels.as_deref(), native.as_ref());
+        one
     };
-    let mut consume = |one: Evaluated| {
-        evaluation.merge(&one.egocentric).expect("same config");
-        if let (Some(all), Some(one)) = (waymo.as_mut(), one.waymo.as_ref()) {
-            all.iter_mut().zip(one).for_each(|(all, one)| all.merge(one));
-        }
-        if let (Some(all), Some(one)) = (nuscenes.as_mut(), one.nuscenes.as_ref()) {
-            all.merge(one);
-        }
-        n_pairs += one.count;
-        pairs.extend(one.named);
-    };
+    let mut merged = template.empty();
+    let mut consume = |one: Evaluator| merged.merge(&one).expect("same settings");
     let jobs = args.jobs.map(|n| n as usize);
     let source = match (&args.frames, dataset) {
         (_, Some(dataset)) => {
@@ -206,28 +151,15 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
         }
         (None, None) => unreachable!("clap requires FRAMES without --format"),
     };
-    let report = evaluation.finish();
-    let waymo = waymo.map(|w| w.map(|w| w.finish()));
-    let waymo =
-        waymo_config.as_ref().zip(waymo.as_ref()).map(|(c, r)| ((&c[0], &r[0]), (&c[1], &r[1])));
-    let nuscenes = nuscenes.map(|n| n.finish());
+    let results = merged.results();
     if args.json {
-        output::emit(target, |out| {
-            egolab_frames::write_metrics_json_with(
-                out,
-                &config,
-                &report,
-                &pairs,
-                waymo,
-                nuscenes.as_ref(),
-            )
-        })?;
+        output::emit(target, |out| results.write_json(out))?;
     } else {
-        let mut text = summary::render(&source, &report, n_pairs);
-        if let Some(((_, w), (_, l))) = waymo {
+        let mut text = summary::render(&source, &results.report, results.n_pairs);
+        if let Some([(_, w), (_, l)]) = &results.waymo {
             text += &summary::render_waymo(w, l);
         }
-        if let Some(n) = &nuscenes {
+        if let Some(n) = &results.nuscenes {
             text += &summary::render_nuscenes(n);
         }
         output::emit(target, |out| out.write_all(text.as_bytes()))?;

@@ -3,9 +3,7 @@
 use crate::args::StudyArgs;
 use crate::exit;
 use anyhow::Context;
-use egolab_scenario::ShapeKind;
 use egolab_study::correlation::{self, Configuration, StudyInput, StudyOptions, Tables};
-use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -18,7 +16,7 @@ pub fn study(args: &StudyArgs) -> anyhow::Result<u8> {
     let mut files = Vec::new();
     for path in &paths {
         let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
-        let sha256: String = Sha256::digest(&bytes).iter().map(|b| format!("{b:02x}")).collect();
+        let sha256 = correlation::sha256_hex(&bytes);
         // A study of recorded traffic replays every vehicle recorded throughout, in turn.
         for file in import.load_all(path, egolab_commonroad::Ego::Every)? {
             files.push((file, sha256.clone()));
@@ -26,7 +24,7 @@ pub fn study(args: &StudyArgs) -> anyhow::Result<u8> {
     }
     let inputs: Vec<StudyInput<'_>> =
         files.iter().map(|(file, h)| StudyInput { file, sha256: Some(h.as_str()) }).collect();
-    let configurations = configurations(&args.presets, &args.shapes);
+    let configurations = Configuration::all(&args.presets, &args.shapes);
     let out_dir = match &args.out {
         Some(dir) => dir.clone(),
         None if args.closed_loop => {
@@ -115,14 +113,4 @@ fn scenario_paths(given: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
         return Ok(vec![default]);
     }
     crate::paths::scenario_files(given)
-}
-
-/// Every preset with every shape, preset by preset (the first is the primary).
-fn configurations(presets: &[String], shapes: &[ShapeKind]) -> Vec<Configuration> {
-    presets
-        .iter()
-        .flat_map(|preset| {
-            shapes.iter().map(|&shape| Configuration { preset: preset.clone(), shape })
-        })
-        .collect()
 }

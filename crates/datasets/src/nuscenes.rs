@@ -70,6 +70,29 @@ impl Default for Filters {
     }
 }
 
+impl std::str::FromStr for Filters {
+    type Err = String;
+
+    /// A comma-separated list of `classes`, `range`, `points` and `racks`, or `none`; the
+    /// error names the item that is not a filter.
+    fn from_str(text: &str) -> Result<Filters, String> {
+        let mut filters = Filters { classes: false, range: false, points: false, racks: false };
+        if text.trim() == "none" {
+            return Ok(filters);
+        }
+        for item in text.split(',').map(str::trim) {
+            match item {
+                "classes" => filters.classes = true,
+                "range" => filters.range = true,
+                "points" => filters.points = true,
+                "racks" => filters.racks = true,
+                other => return Err(format!("{other:?} is not a filter")),
+            }
+        }
+        Ok(filters)
+    }
+}
+
 /// Which scenes are evaluated (module docs, "Split").
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub enum Split {

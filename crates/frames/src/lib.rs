@@ -6,7 +6,8 @@
 //! the format's declaration, turned into a validated [`egolab_metrics::Frame`] and handed to
 //! the caller, so memory holds only the frames in flight. [`read_frames_with`] does the same
 //! with frames parsed on several threads, delivered in file order. Every problem is collected with its frame, object and field ([`Problem`]).
-//! [`write_metrics_json`] writes the output of shared/spec/metrics-output.md, and
+//! An [`Evaluator`] runs every metric family asked for over frames, mergeably, and writes
+//! its results; [`write_metrics_json`] writes the output of shared/spec/metrics-output.md, and
 //! [`write_frames_json`] writes frames files (the simulator's output), and
 //! [`frames_schema`] generates the JSON Schema of the input from the same declaration the
 //! validator uses.
@@ -25,6 +26,7 @@
 #![warn(missing_docs)]
 
 mod error;
+mod evaluator;
 mod fast;
 mod json;
 mod read;
@@ -34,6 +36,7 @@ mod write;
 mod write_frames;
 
 pub use error::{FramesError, Problem};
+pub use evaluator::{Evaluator, Families, Results, SettingsMismatch};
 pub use read::{MAX_PROBLEMS, read_frames, read_frames_with};
 pub use spec::{FORMAT, frames_schema};
 pub use write::{

@@ -258,6 +258,11 @@ impl Evaluation {
         }
     }
 
+    /// The number of frames added (merged ones included).
+    pub fn frames(&self) -> u64 {
+        self.n_frames
+    }
+
     /// Appends `other`'s frames after this one's. Both must have the same config.
     pub fn merge(&mut self, other: &Evaluation) -> Result<(), MetricsError> {
         if self.config != other.config {

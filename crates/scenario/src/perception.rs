@@ -63,6 +63,44 @@ pub enum ShapeKind {
     StarpolyLearned,
 }
 
+impl std::fmt::Display for ShapeKind {
+    /// The name scenario files and `--shapes` use.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            ShapeKind::Box => "box",
+            ShapeKind::Cvc => "cvc",
+            ShapeKind::StarpolyOracle => "starpoly-oracle",
+            ShapeKind::StarpolyFit => "starpoly-fit",
+            ShapeKind::StarpolyLearned => "starpoly-learned",
+        })
+    }
+}
+
+impl std::str::FromStr for ShapeKind {
+    type Err = String;
+
+    /// The names scenario files use (`starpoly` for the oracle's, as before issue 21).
+    fn from_str(text: &str) -> Result<ShapeKind, String> {
+        const ALL: [ShapeKind; 5] = [
+            ShapeKind::Box,
+            ShapeKind::Cvc,
+            ShapeKind::StarpolyOracle,
+            ShapeKind::StarpolyFit,
+            ShapeKind::StarpolyLearned,
+        ];
+        let name = match text.trim() {
+            "starpoly" => "starpoly-oracle",
+            name => name,
+        };
+        match ALL.iter().find(|s| s.to_string() == name) {
+            Some(&shape) => Ok(shape),
+            None => Err(format!(
+                "{name:?} is not a shape: use box, cvc, starpoly-oracle, starpoly-fit or starpoly-learned"
+            )),
+        }
+    }
+}
+
 /// A detector preset: how its boxes and shapes err.
 ///
 /// Errors scale with range and sparsity: a standard deviation `sd` below applies at range 0

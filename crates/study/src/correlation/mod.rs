@@ -60,7 +60,27 @@ pub struct Configuration {
     pub shape: ShapeKind,
 }
 
+/// The detector presets a study compares unless told otherwise, the first the primary one:
+/// the four detectors of the paper's Table 1, then the ground truth's own boxes.
+pub const DEFAULT_PRESETS: [&str; 5] =
+    ["pvrcnn-like", "pointpillars-like", "mvf-like", "mvf-5frame-like", "gt-box"];
+
+/// The shape representations a study compares unless told otherwise (the paper's Sec. 4: box,
+/// CVC, StarPoly; the learned StarPoly first among them, the oracle's as the reference).
+pub const DEFAULT_SHAPES: [ShapeKind; 4] =
+    [ShapeKind::Box, ShapeKind::Cvc, ShapeKind::StarpolyLearned, ShapeKind::StarpolyOracle];
+
 impl Configuration {
+    /// Every preset with every shape, preset by preset (the first is the primary).
+    pub fn all(presets: &[String], shapes: &[ShapeKind]) -> Vec<Configuration> {
+        presets
+            .iter()
+            .flat_map(|preset| {
+                shapes.iter().map(|&shape| Configuration { preset: preset.clone(), shape })
+            })
+            .collect()
+    }
+
     /// "pvrcnn-like box", "gt-box StarPoly": how reports name it.
     pub fn name(&self) -> String {
         format!("{} {}", self.preset, shape_name(self.shape))
@@ -295,6 +315,12 @@ pub struct StudyInput<'a> {
     pub file: &'a ScenarioFile,
     /// SHA-256 of its bytes, lowercase hex.
     pub sha256: Option<&'a str>,
+}
+
+/// The SHA-256 of a scenario file's bytes, lowercase hex: how the provenance names them.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    use sha2::{Digest, Sha256};
+    Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
 }
 
 impl<'a> From<&'a ScenarioFile> for StudyInput<'a> {
