@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 import egolab
-from conftest import cli_metrics, frames_as_arrays, select
+from conftest import cli_metrics
+from frames_arrays import frames_as_arrays, select
 
 
 @pytest.fixture(scope="module")
