@@ -9,14 +9,14 @@ use egolab_study::correlation::{self, Configuration, DEFAULT_PRESETS, DEFAULT_SH
 use egolab_study::{RunError, RunOptions};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// A scenario or run problem as the located message the CLI prints.
 fn run_error(err: RunError) -> PyErr {
     InputError::new_err(err.to_string())
 }
 
-fn load(path: &PathBuf) -> PyResult<ScenarioFile> {
+fn load(path: &Path) -> PyResult<ScenarioFile> {
     ScenarioFile::load(path).map_err(|e| InputError::new_err(e.to_string()))
 }
 
