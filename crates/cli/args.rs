@@ -59,6 +59,15 @@ pub enum Command {
     /// results.json is the same for the same inputs on any machine and thread count).
     /// Shows a progress bar on a terminal. Use a release build: `cargo run --release -- study`.
     Study(StudyArgs),
+    /// Merge the partials of a sharded study (`egolab study --shard K/N`) into its report.
+    ///
+    /// Partials may come in any order and grouping (a merge of merges too: --partial writes
+    /// one). With every shard there, writes the report folder one `egolab study` run writes,
+    /// byte for byte the same results.json and report files; run-info.json lists the shards
+    /// and their timings. Exit code 2 for a missing, duplicated or foreign shard (another
+    /// study's definition: scenarios, hashes, seeds, configurations, egolab's version), each
+    /// named with its file.
+    Merge(MergeArgs),
     /// Hold scenarios to their expectations on metric behaviour (`[[expect]]` tables).
     ///
     /// Runs every scenario (files, or the *.toml files of folders) that has expectations, on a
@@ -322,11 +331,11 @@ pub struct StudyArgs {
         long,
         value_name = "NAMES",
         value_delimiter = ',',
-        default_values = egolab_study::correlation::DEFAULT_PRESETS
+        default_values = egolab_study::correlation::PRESETS
     )]
     pub presets: Vec<String>,
     /// Shape representations, comma-separated; the first goes with the primary preset.
-    #[arg(long, value_name = "SHAPES", value_delimiter = ',', default_values_t = egolab_study::correlation::DEFAULT_SHAPES, value_parser = clap::value_parser!(egolab_scenario::ShapeKind))]
+    #[arg(long, value_name = "SHAPES", value_delimiter = ',', default_values_t = egolab_study::correlation::SHAPES, value_parser = clap::value_parser!(egolab_scenario::ShapeKind))]
     pub shapes: Vec<egolab_scenario::ShapeKind>,
     /// Also write records.csv: every known pair at every time, for every configuration.
     #[arg(long)]
@@ -340,6 +349,32 @@ pub struct StudyArgs {
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Run only shard K of N (K from 0) and write a partial, not a report: its episodes'
+    /// results and the study's definition, for `egolab merge` (the (scenario, episode) list
+    /// dealt round-robin; each episode's randomness keyed by the episode, so shards reproduce
+    /// the one run bit for bit). --out names the partial file (default:
+    /// NAME.shard-K-of-N.partial). On Slurm: --shard $SLURM_ARRAY_TASK_ID/N (deploy/).
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<egolab_study::correlation::Shard>,
+}
+
+/// `egolab merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// Partial files of one study (`egolab study --shard`, or merges of them), in any order.
+    #[arg(value_name = "PARTIAL", required = true)]
+    pub partials: Vec<PathBuf>,
+    /// The report folder when every shard is there (default: reports/NAME), or with
+    /// --partial the merged partial file.
+    #[arg(long, value_name = "PATH")]
+    pub out: Option<PathBuf>,
+    /// Write the merge as a partial file (some shards may be missing): a stage of a merge
+    /// tree.
+    #[arg(long)]
+    pub partial: bool,
+    /// Replace what is at the output path even if egolab did not write it.
+    #[arg(long)]
+    pub force: bool,
 }
 
 #[derive(Debug, Args)]
@@ -379,6 +414,12 @@ pub struct EvalArgs {
     pub metrics: Vec<MetricFamily>,
     #[command(flatten)]
     pub metric: MetricArgs,
+    /// Evaluate only shard K of N (K from 0): the frames [K n / N, (K + 1) n / N) of the n in
+    /// the input, into a partial for `egolab merge`, which puts the shards back together into
+    /// the document --json writes, bit for bit. --out names the partial (default:
+    /// NAME.shard-K-of-N.partial). Every shard still reads and checks the whole input.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<egolab_study::correlation::Shard>,
 }
 
 impl EvalArgs {

@@ -4,7 +4,7 @@ use crate::args::{CollisionTruthArg, EvalArgs, InterpArg, IouRegionArg, MetricAr
 use crate::exit::{self, BadInput};
 use crate::{output, summary};
 use anyhow::Context;
-use egolab_frames::{Evaluator, Families, read_frames_with};
+use egolab_frames::{EvalDefinition, EvalPartial, Evaluator, Families, read_frames_with};
 use egolab_metrics::{CollisionTruth, Config, DistanceBucket, Frame, Interp, IouRegion};
 use egolab_official::NuscenesConfig;
 use egolab_official::nuscenes::Sample;
@@ -63,12 +63,12 @@ fn threads(jobs: Option<usize>) -> usize {
     jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
 }
 
-/// Streams the frames of `path` through `map` on `jobs` threads and into `consume` in file
-/// order.
+/// Streams the frames of `path` through `map` (with their index) on `jobs` threads and into
+/// `consume` in file order.
 fn stream_frames<T: Send>(
     path: &Path,
     jobs: Option<usize>,
-    map: impl Fn(Frame) -> T + Sync,
+    map: impl Fn(usize, Frame) -> T + Sync,
     consume: impl FnMut(T),
 ) -> anyhow::Result<usize> {
     let input = open(path)?;
@@ -76,17 +76,53 @@ fn stream_frames<T: Send>(
         .with_context(|| format!("reading frames file {}", path.display()))
 }
 
-/// A frame and what its data set's reader knows beyond it: Waymo difficulty levels, nuScenes'
-/// own boxes.
-type Input = (Frame, Option<Vec<u8>>, Option<Sample>);
+/// A frame, its index in the input, and what its data set's reader knows beyond it: Waymo
+/// difficulty levels, nuScenes' own boxes.
+type Input = (usize, Frame, Option<Vec<u8>>, Option<Sample>);
+
+/// The SHA-256 of a file's bytes, read streaming.
+fn file_sha256(path: &Path) -> anyhow::Result<String> {
+    use sha2::{Digest, Sha256};
+    let mut hasher = Sha256::new();
+    let mut file = open(path)?;
+    std::io::copy(&mut file, &mut hasher).with_context(|| format!("reading {}", path.display()))?;
+    Ok(hasher.finalize().iter().map(|b| format!("{b:02x}")).collect())
+}
+
+/// The SHA-256 of frames as `egolab.frames/1` text (a data set's frames: what they hold,
+/// whichever files they came from).
+fn frames_sha256(frames: &[Frame]) -> anyhow::Result<String> {
+    use sha2::{Digest, Sha256};
+    let mut hasher = Sha256::new();
+    egolab_frames::write_frames_json(&mut hasher, frames)?;
+    Ok(hasher.finalize().iter().map(|b| format!("{b:02x}")).collect())
+}
 
 pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
-    let target = args.out.as_deref().map(|path| output::Target {
-        flag: "--out",
-        path,
-        kind: output::EVAL,
-        force: args.force,
+    let stem = args
+        .frames
+        .as_deref()
+        .and_then(Path::file_stem)
+        .map_or_else(|| args.dataset.format_name(), |s| s.to_string_lossy().into_owned());
+    let shard_out = args.shard.map(|s| {
+        args.out
+            .clone()
+            .unwrap_or_else(|| format!("{stem}.shard-{}-of-{}.partial", s.index, s.count).into())
     });
+    let target = match &shard_out {
+        Some(path) => Some(output::Target {
+            flag: "--out",
+            path,
+            kind: output::EVAL_PARTIAL,
+            force: args.force,
+        }),
+        None => args.out.as_deref().map(|path| output::Target {
+            flag: "--out",
+            path,
+            kind: output::EVAL,
+            force: args.force,
+        }),
+    };
     if let Some(target) = target.filter(|t| !t.is_stdout()) {
         target.check_file()?;
     }
@@ -102,18 +138,50 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
             native.as_ref().map_or_else(NuscenesConfig::frames, |(config, _)| config.clone())
         }),
     };
-    // Per-pair results are kept only for the JSON output, which lists them; the summary
-    // needs their count alone.
-    let template = Evaluator::new(config, families, args.json)?;
+    // A shard's definition: the input's hash and frame count, then its range of frames.
+    let definition = match args.shard {
+        None => None,
+        Some(shard) => {
+            let (source, sha256, frames) = match (&args.frames, &dataset) {
+                (_, Some(d)) => (
+                    format!("--format {}", args.dataset.format_name()),
+                    frames_sha256(&d.frames)?,
+                    d.frames.len(),
+                ),
+                (Some(path), None) => {
+                    let n = egolab_frames::count_frames(open(path)?)
+                        .with_context(|| format!("reading frames file {}", path.display()))?;
+                    (path.display().to_string(), file_sha256(path)?, n)
+                }
+                (None, None) => unreachable!("clap requires FRAMES without --format"),
+            };
+            Some(EvalDefinition {
+                egolab: env!("CARGO_PKG_VERSION").to_owned(),
+                source,
+                sha256,
+                frames: frames as u64,
+                shards: shard.count,
+            })
+        }
+    };
+    let range = definition.as_ref().zip(args.shard).map(|(d, s)| d.range(s.index));
+    // Per-pair results are kept only for the JSON output (and partials), which list them; the
+    // summary needs their count alone.
+    let template = Evaluator::new(config, families, args.json || args.shard.is_some())?;
     // Each frame is evaluated on its own, on any thread, into a one-frame evaluation; merged
     // in file order these equal, bit for bit, one evaluation of the whole file.
-    let evaluate_frame = |(frame, levels, native): Input| {
+    let evaluate_frame = |(index, frame, levels, native): Input| {
+        if range.as_ref().is_some_and(|r| !r.contains(&(index as u64))) {
+            return None;
+        }
         let mut one = template.empty();
         one.add_frame(&frame, levels.as_deref(), native.as_ref());
-        one
+        Some(one)
     };
     let mut merged = template.empty();
-    let mut consume = |one: Evaluator| merged.merge(&one).expect("same settings");
+    let mut consume = |one: Option<Evaluator>| {
+        one.into_iter().for_each(|one| merged.merge(&one).expect("same settings"))
+    };
     let jobs = args.jobs.map(|n| n as usize);
     let source = match (&args.frames, dataset) {
         (_, Some(dataset)) => {
@@ -126,10 +194,14 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
             // file's frames are; each chunk's frames are dropped once evaluated.
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads(jobs)).build()?;
             let mut native = native.map(|(_, samples)| samples.into_iter());
-            let mut inputs =
-                dataset.frames.into_iter().zip(dataset.levels.into_iter().map(Some)).map(
-                    |(frame, levels)| (frame, levels, native.as_mut().and_then(Iterator::next)),
-                );
+            let mut inputs = dataset
+                .frames
+                .into_iter()
+                .zip(dataset.levels.into_iter().map(Some))
+                .enumerate()
+                .map(|(index, (frame, levels))| {
+                    (index, frame, levels, native.as_mut().and_then(Iterator::next))
+                });
             loop {
                 let chunk: Vec<_> = inputs.by_ref().take(1024).collect();
                 if chunk.is_empty() {
@@ -146,11 +218,29 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
             }
         }
         (Some(path), None) => {
-            stream_frames(path, jobs, |frame| evaluate_frame((frame, None, None)), consume)?;
+            stream_frames(
+                path,
+                jobs,
+                |index, frame| evaluate_frame((index, frame, None, None)),
+                consume,
+            )?;
             path.display().to_string()
         }
         (None, None) => unreachable!("clap requires FRAMES without --format"),
     };
+    if let (Some(definition), Some(shard)) = (definition, args.shard) {
+        let frames = merged.frames();
+        let partial = EvalPartial::new(definition, shard.index, merged);
+        output::emit(target, |out| out.write_all(&partial.to_bytes()))?;
+        eprintln!(
+            "egolab: shard {} of {}: {frames} of {} frames evaluated: wrote {}; merge every shard's with `egolab merge`",
+            shard.index,
+            shard.count,
+            partial.definition().frames,
+            shard_out.as_deref().unwrap_or(Path::new("-")).display()
+        );
+        return Ok(exit::OK);
+    }
     let results = merged.results();
     if args.json {
         output::emit(target, |out| results.write_json(out))?;
@@ -174,7 +264,7 @@ pub fn validate(path: &Path, jobs: Option<usize>) -> anyhow::Result<u8> {
     stream_frames(
         path,
         jobs,
-        |frame| (frame.ground_truth().len(), frame.detections().len()),
+        |_, frame| (frame.ground_truth().len(), frame.detections().len()),
         |(gts, dets)| {
             n_frames += 1;
             n_gt += gts;

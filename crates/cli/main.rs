@@ -6,6 +6,7 @@ mod check;
 mod dataset;
 mod eval;
 mod exit;
+mod merge;
 mod output;
 mod paths;
 mod progress;
@@ -42,6 +43,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
         Command::Convert(args) => dataset::convert(&args),
         Command::Run(args) => run::run(&args),
         Command::Study(args) => study::study(&args),
+        Command::Merge(args) => merge::merge(&args),
         Command::Check(args) => check::check(&args),
         Command::Calibrate {
             scenario,

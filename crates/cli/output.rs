@@ -48,6 +48,10 @@ pub const STARPOLY_TRAINING: FolderKind =
     FolderKind { names: &["report.md", "curve.csv"], endings: &[] };
 /// `egolab convert`: serde_json's pretty layout of an `egolab.frames/1` document's opening.
 pub const FRAMES: FileKind = FileKind(&[b"{\n  \"format\": \"egolab.frames/1\",\n  \"frames\": ["]);
+/// `egolab study --shard` and `egolab merge --partial`: a partial, whose first line says so.
+pub const PARTIAL: FileKind = FileKind(&[egolab_study::correlation::PARTIAL_MAGIC]);
+/// `egolab eval --shard` and `egolab merge --partial` of evaluation partials.
+pub const EVAL_PARTIAL: FileKind = FileKind(&[egolab_frames::EVAL_MAGIC]);
 /// `egolab run --out` (with a recording `--record DIR/NAME.mcap` inside it).
 pub const RUN: FolderKind = FolderKind {
     names: &["frames.json", "metrics.json", "summary.md", "outcomes.json"],

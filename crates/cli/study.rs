@@ -25,22 +25,35 @@ pub fn study(args: &StudyArgs) -> anyhow::Result<u8> {
     let inputs: Vec<StudyInput<'_>> =
         files.iter().map(|(file, h)| StudyInput { file, sha256: Some(h.as_str()) }).collect();
     let configurations = Configuration::all(&args.presets, &args.shapes);
-    let out_dir = match &args.out {
-        Some(dir) => dir.clone(),
-        None if args.closed_loop => {
-            Path::new("reports").join(format!("{}-closed-loop", files[0].0.name()))
+    let name = files[0].0.name();
+    let out = match (&args.out, args.shard) {
+        (Some(path), _) => path.clone(),
+        (None, Some(shard)) => {
+            PathBuf::from(format!("{name}.shard-{}-of-{}.partial", shard.index, shard.count))
         }
-        None => Path::new("reports").join(files[0].0.name()),
+        (None, None) => default_folder(&name, args.closed_loop),
     };
-    let target = crate::output::Target {
+    let folder = crate::output::Target {
         flag: "--out",
-        path: &out_dir,
+        path: &out,
         kind: crate::output::STUDY,
         force: args.force,
     };
-    target.check_folder()?;
+    let partial = crate::output::Target {
+        flag: "--out",
+        path: &out,
+        kind: crate::output::PARTIAL,
+        force: args.force,
+    };
+    match args.shard {
+        Some(_) => partial.check_file()?,
+        None => folder.check_folder()?,
+    }
     let total: u64 = files.iter().map(|(f, _)| args.episodes.unwrap_or(f.episodes())).sum();
-    let bar = crate::progress::episodes_bar(total, args.quiet);
+    let mine = args.shard.map_or(total, |s| {
+        (0..total).filter(|g| g % u64::from(s.count) == u64::from(s.index)).count() as u64
+    });
+    let bar = crate::progress::episodes_bar(mine, args.quiet);
     let tick = || bar.inc(1);
     let options = StudyOptions {
         episodes: args.episodes,
@@ -50,30 +63,88 @@ pub fn study(args: &StudyArgs) -> anyhow::Result<u8> {
         progress: Some(&tick),
         closed_loop: args.closed_loop,
     };
-    let started = Instant::now();
-    let run = || correlation::study(&inputs, options);
-    let study = match args.jobs {
+    let threads = args.jobs.map_or_else(rayon::current_num_threads, |j| j as usize);
+    let in_pool = |run: &(dyn Fn() -> anyhow::Result<Ran> + Sync)| match args.jobs {
         Some(jobs) => rayon::ThreadPoolBuilder::new()
             .num_threads(jobs as usize)
             .build()
             .context("starting the worker threads")?
             .install(run),
         None => run(),
-    }
-    .map_err(crate::run::unwrap_scenario)?;
+    };
+    let started = Instant::now();
+    let ran = in_pool(&|| {
+        Ok(match args.shard {
+            Some(shard) => Ran::Shard(
+                correlation::study_shard(&inputs, options, shard)
+                    .map_err(crate::run::unwrap_scenario)?,
+            ),
+            None => Ran::Study(
+                correlation::study(&inputs, options).map_err(crate::run::unwrap_scenario)?,
+            ),
+        })
+    })?;
     bar.finish_and_clear();
     let elapsed = started.elapsed().as_secs_f64();
-    let tables = Tables::of(&study);
-    let files = correlation::render(&study, &tables).context("making the report")?;
-    let pair_times = study.pair_times();
-    let info = serde_json::json!({
-        "elapsed_s": elapsed,
-        "episodes": study.episodes,
-        "episodes_per_s": study.episodes as f64 / elapsed,
-        "pair_times": pair_times,
-        "pair_times_per_s": pair_times as f64 / elapsed,
-        "threads": args.jobs.map_or_else(rayon::current_num_threads, |j| j as usize),
-    });
+    match ran {
+        Ran::Shard(shard) => {
+            crate::output::emit(Some(partial), |w| w.write_all(&shard.to_bytes()))?;
+            eprintln!(
+                "egolab: shard {} of {}: {} episode(s) x {} configurations in {elapsed:.1} s ({:.2} episodes/s): wrote {}; merge every shard's with `egolab merge`",
+                args.shard.map_or(0, |s| s.index),
+                shard.definition().shards,
+                shard.episodes(),
+                configurations.len(),
+                shard.episodes() as f64 / elapsed,
+                out.display()
+            );
+        }
+        Ran::Study(study) => {
+            let pair_times = study.pair_times();
+            let info = serde_json::json!({
+                "elapsed_s": elapsed,
+                "episodes": study.episodes,
+                "episodes_per_s": study.episodes as f64 / elapsed,
+                "pair_times": pair_times,
+                "pair_times_per_s": pair_times as f64 / elapsed,
+                "threads": threads,
+            });
+            let written = write_report(&study, &folder, info)?;
+            eprintln!(
+                "egolab: {} episodes x {} configurations in {elapsed:.1} s ({:.2} episodes/s, {:.0} pair-times/s): wrote {written} files to {}",
+                study.episodes,
+                study.configurations.len(),
+                study.episodes as f64 / elapsed,
+                pair_times as f64 / elapsed,
+                out.display()
+            );
+        }
+    }
+    Ok(exit::OK)
+}
+
+/// What a study run gives: the whole study, or one shard's partial.
+enum Ran {
+    Study(correlation::Study),
+    Shard(correlation::Partial),
+}
+
+/// Where a study's report goes by default: reports/NAME (NAME-closed-loop).
+pub(crate) fn default_folder(name: &str, closed_loop: bool) -> PathBuf {
+    match closed_loop {
+        true => Path::new("reports").join(format!("{name}-closed-loop")),
+        false => Path::new("reports").join(name),
+    }
+}
+
+/// The report folder of `study`, with `info` as run-info.json; the number of files written.
+pub(crate) fn write_report(
+    study: &correlation::Study,
+    target: &crate::output::Target<'_, crate::output::FolderKind>,
+    info: serde_json::Value,
+) -> anyhow::Result<usize> {
+    let tables = Tables::of(study);
+    let files = correlation::render(study, &tables).context("making the report")?;
     let mut info = serde_json::to_vec_pretty(&info)?;
     info.push(b'\n');
     let mut all: Vec<(String, Vec<u8>)> = files.into_iter().map(|f| (f.name, f.bytes)).collect();
@@ -85,16 +156,7 @@ pub fn study(args: &StudyArgs) -> anyhow::Result<u8> {
         }
         Ok(())
     })?;
-    eprintln!(
-        "egolab: {} episodes x {} configurations in {elapsed:.1} s ({:.2} episodes/s, {:.0} pair-times/s): wrote {} files to {}",
-        study.episodes,
-        study.configurations.len(),
-        study.episodes as f64 / elapsed,
-        pair_times as f64 / elapsed,
-        all.len(),
-        out_dir.display()
-    );
-    Ok(exit::OK)
+    Ok(all.len())
 }
 
 /// The scenario files named: files as given, folders as the `*.toml` files directly in them

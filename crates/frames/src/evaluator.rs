@@ -9,7 +9,7 @@ use egolab_official::waymo::{CLASSES, WaymoReport};
 use egolab_official::{NuscenesAccumulator, NuscenesConfig, WaymoAccumulator, WaymoConfig};
 
 /// The metric families beside the egocentric ones, each with its settings.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Families {
     /// Waymo's AP/APH and its LET-AP/APH/APL: their two configurations.
     pub waymo: Option<[WaymoConfig; 2]>,
@@ -33,7 +33,7 @@ impl Families {
 
 /// The accumulators of one evaluation. Frames added to separate evaluators and merged in
 /// their order equal, bit for bit, one evaluator that saw them all in that order.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Evaluator {
     families: Families,
     keep_pairs: bool,

@@ -29,6 +29,7 @@ mod error;
 mod evaluator;
 mod fast;
 mod json;
+mod partial;
 mod read;
 mod spec;
 mod split;
@@ -37,7 +38,8 @@ mod write_frames;
 
 pub use error::{FramesError, Problem};
 pub use evaluator::{Evaluator, Families, Results, SettingsMismatch};
-pub use read::{MAX_PROBLEMS, read_frames, read_frames_with};
+pub use partial::{EVAL_MAGIC, EvalDefinition, EvalMergeError, EvalPartial, EvalPartialError};
+pub use read::{MAX_PROBLEMS, count_frames, read_frames, read_frames_with};
 pub use spec::{FORMAT, frames_schema};
 pub use write::{
     METRICS_FORMAT, NamedPair, WaymoResults, write_metrics_json, write_metrics_json_with,

@@ -12,7 +12,7 @@ use std::io::Write;
 pub const METRICS_FORMAT: &str = "egolab.metrics/1";
 
 /// A known pair with the ids the output names it by.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct NamedPair {
     /// The frame's id.
     pub frame: String,

@@ -6,7 +6,7 @@
 use crate::exact_sum::ExactSum;
 
 /// How the area under the precision-recall curve is taken.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Interp {
     /// Every recall step, times the monotone precision envelope at it (the default).
     #[default]
@@ -21,7 +21,7 @@ pub enum Interp {
 }
 
 /// One scored detection on the curve.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 struct Entry {
     score: f64,
     frame_seq: u64,
@@ -34,7 +34,7 @@ struct Entry {
 /// What AP needs of a data set: every detection's outcome and weight, and the ground truths'
 /// count and weight. Mergeable: two halves merged equal the whole, bit for bit, because the
 /// curve is built only at the end, in one total order, and weights are summed exactly.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ApAccumulator {
     entries: Vec<Entry>,
     n_gt: u64,

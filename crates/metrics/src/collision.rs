@@ -32,7 +32,7 @@ impl CollisionCase {
 }
 
 /// The collision cases of one time, in the order they were added. Mergeable by appending.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CollisionAccumulator {
     tp: u64,
     fp: u64,

@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use crate::{Interp, MetricsError};
 
 /// Which regions IoU compares (metrics.md, exact rule 16).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum IouRegion {
     /// Ground truth: its boundary polygon, else its box; detection: its polygon, else its box
     /// (exact rule 2). The default.
@@ -17,7 +17,7 @@ pub enum IouRegion {
 }
 
 /// Which ground-truth shape the collision test uses (metrics.md, exact rule 17).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum CollisionTruth {
     /// The ground truth's boundary, else its box (exact rule 1). The default.
     #[default]
@@ -29,7 +29,7 @@ pub enum CollisionTruth {
 }
 
 /// A distance bucket `[min_m, max_m)` of Euclidean centre distance to the ego.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DistanceBucket {
     /// Inclusive lower bound, metres.
     pub min_m: f64,
@@ -45,7 +45,7 @@ impl DistanceBucket {
 }
 
 /// Evaluation settings. `Default` gives metrics.md's defaults.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Config {
     /// SDE threshold of a TP, `delta` (default 0.2 m).
     pub delta_m: f64,

@@ -18,7 +18,7 @@ use std::collections::{BTreeMap, HashMap};
 pub const NO_CLASS: &str = "(none)";
 
 /// SDE@t and collisions of one known (detection, ground truth) pair at one time.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PairAtTime {
     /// The time, seconds.
     pub t_s: f64,
@@ -31,7 +31,7 @@ pub struct PairAtTime {
 }
 
 /// A detection with `object` set and the ground truth it names (metrics-output.md `pairs`).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PairResult {
     /// The ground truth's index in its frame.
     pub gt_idx: usize,
@@ -44,7 +44,9 @@ pub struct PairResult {
 }
 
 /// A time, as an exact ordered key (times are compared exactly, metrics.md rule 14).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize, serde::Deserialize,
+)]
 pub struct TimeKey(u64);
 
 impl TimeKey {
@@ -60,13 +62,13 @@ impl TimeKey {
     }
 }
 
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 struct TimeAccumulator {
     sde: ApAccumulator,
     collision: CollisionAccumulator,
 }
 
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 struct CriteriaAccumulator {
     sde: ApAccumulator,
     iou: ApAccumulator,
@@ -82,7 +84,7 @@ impl CriteriaAccumulator {
 /// Everything the metrics need of the frames seen so far. Add frames in data-set order;
 /// [`Evaluation::merge`] appends another evaluation's frames after this one's, with a result
 /// identical, bit for bit, to adding all frames to one evaluation.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Evaluation {
     config: Config,
     n_frames: u64,

@@ -5,7 +5,7 @@
 
 /// A sum of `f64`s held exactly as non-overlapping partials: the rounded result does not
 /// depend on the order of additions, so two halves merged equal the whole, bit for bit.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ExactSum {
     partials: Vec<f64>,
 }

@@ -9,7 +9,7 @@ use egolab_geom::{Pose2, RigidMotion, Vec2};
 ///
 /// `SDE_alpha = SD_alpha(B_gt) - SD_alpha(B_pred)`: positive when the prediction protrudes
 /// towards the line, negative when part of the object is not covered.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Sde {
     /// Signed `SDE_lat`, metres.
     pub lat: f64,

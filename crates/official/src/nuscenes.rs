@@ -85,7 +85,7 @@ pub const MEAN_AP_WEIGHT: f64 = 5.0;
 const NELEM: usize = 101;
 
 /// Which classes are evaluated (module docs, "Choices").
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Classes {
     /// [`DETECTION_CLASSES`], present or not.
     Detection,
@@ -95,7 +95,7 @@ pub enum Classes {
 
 /// What the input can hold (module docs, "Choices"); an error it cannot have is reported as
 /// not computed.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Known {
     /// Velocities (of the predictions; a ground truth's may still be unknown).
     pub velocity: bool,
@@ -104,7 +104,7 @@ pub struct Known {
 }
 
 /// How the metrics are computed.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct NuscenesConfig {
     /// The classes evaluated.
     pub classes: Classes,
@@ -191,7 +191,7 @@ impl Sample {
 type ClassBoxes<'a> = (Vec<&'a EvalBox>, Vec<(u32, &'a EvalBox)>);
 
 /// One prediction after its sample's matching.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 struct Record {
     score: f64,
     /// The sample's place among those added, then the prediction's in its sample: the
@@ -204,7 +204,7 @@ struct Record {
     errors: [f64; 5],
 }
 
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 struct ClassRecords {
     ground_truths: u64,
     predictions: Vec<Record>,
@@ -212,7 +212,7 @@ struct ClassRecords {
 
 /// Accumulates samples; [`NuscenesAccumulator::merge`] of accumulators over consecutive runs
 /// of samples equals one accumulator over all of them.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct NuscenesAccumulator {
     config: NuscenesConfig,
     samples: u64,

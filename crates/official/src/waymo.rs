@@ -60,7 +60,7 @@ pub const LEVELS: [&str; 2] = ["LEVEL_1", "LEVEL_2"];
 const SHARDS: usize = 4 + 12;
 
 /// How the metrics are computed.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct WaymoConfig {
     /// IoU thresholds of vehicle, pedestrian, sign, cyclist.
     pub iou_thresholds: [f64; 4],
@@ -82,7 +82,7 @@ pub struct WaymoConfig {
 /// `1 - |(|P| cos(P, G) - |G|) / max(fraction |G|, min_m)|`, clamped to [0, 1]. A pair may
 /// match when its affinity is above 0 and its aligned IoU reaches the threshold; its weight
 /// is `round(IoU * affinity * 1e6)`; APL weighs each TP by its affinity.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LetConfig {
     /// The line of sight's origin in the vehicle frame, metres.
     pub sensor: [f64; 3],
@@ -153,7 +153,7 @@ impl Default for WaymoConfig {
 }
 
 /// One shard's counts at one level and cutoff.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 struct Counts {
     tp: u64,
     fp: u64,
@@ -222,7 +222,7 @@ pub struct WaymoReport {
 }
 
 /// Waymo's counts over the frames added, mergeable exactly.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct WaymoAccumulator {
     config: WaymoConfig,
     /// Indexed `(shard * 2 + level) * cutoffs + cutoff`.

@@ -15,7 +15,7 @@ use rand_chacha::ChaCha8Rng;
 use std::borrow::Cow;
 
 /// What the report counts about a run's perception.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Counts {
     /// Detections that asked for a CVC.
     pub cvc: u64,

@@ -58,7 +58,7 @@ pub fn read_frames_file(py: Python<'_>, source: Source) -> PyResult<PyFrames> {
             egolab_frames::read_frames_with(
                 input,
                 rayon::current_num_threads(),
-                |f| f,
+                |_, f| f,
                 |f| frames.push(f),
             )
         };

@@ -5,7 +5,7 @@ use crate::InputError;
 use crate::arrays::bad;
 use crate::frames::PyFrames;
 use egolab_scenario::{ScenarioFile, ShapeKind};
-use egolab_study::correlation::{self, Configuration, DEFAULT_PRESETS, DEFAULT_SHAPES};
+use egolab_study::correlation::{self, Configuration, PRESETS, SHAPES};
 use egolab_study::{RunError, RunOptions};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
@@ -73,10 +73,9 @@ pub fn study<'py>(
     if scenarios.is_empty() {
         return Err(bad("scenarios: expected at least one scenario file"));
     }
-    let presets =
-        presets.unwrap_or_else(|| DEFAULT_PRESETS.iter().map(|p| p.to_string()).collect());
+    let presets = presets.unwrap_or_else(|| PRESETS.iter().map(|p| p.to_string()).collect());
     let shapes: Vec<ShapeKind> = match shapes {
-        None => DEFAULT_SHAPES.to_vec(),
+        None => SHAPES.to_vec(),
         Some(names) => names
             .iter()
             .map(|n| n.parse().map_err(|e| bad(format!("shapes: {e}"))))

@@ -41,7 +41,7 @@ pub struct Detector {
 }
 
 /// The shape representations of the paper's Sec. 4.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, JsonSchema)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum ShapeKind {
     /// The detection box alone.

@@ -47,9 +47,24 @@ pub fn read_frames<R: Read>(
     file.finish()
 }
 
+/// Counts the frames of a frames file without parsing them (only the file's top level is
+/// walked): what a shard of an evaluation needs to know its range. Syntax errors of the top
+/// level are errors here too; a frame's own problems are not looked at.
+pub fn count_frames<R: Read>(input: R) -> Result<usize, FramesError> {
+    let mut n = 0;
+    Splitter::new(input).run(|item| {
+        if let Item::Frame(_) = item {
+            n += 1;
+        }
+        Ok(())
+    })?;
+    Ok(n)
+}
+
 /// Reads a frames file from `input` streaming, on `threads` threads: the file is cut into
-/// frames on one, each frame is parsed, checked and passed through `map` on the others, and
-/// `consume` receives the mapped frames in file order on the calling thread.
+/// frames on one, each frame is parsed, checked and passed through `map` (with its index in
+/// the file) on the others, and `consume` receives the mapped frames in file order on the
+/// calling thread.
 ///
 /// Frames are handed over until the first problem; the rest of the file is still checked, so
 /// that every problem is reported, but no further frame reaches `consume`. With any problem
@@ -58,7 +73,7 @@ pub fn read_frames<R: Read>(
 pub fn read_frames_with<R, T>(
     input: R,
     threads: usize,
-    map: impl Fn(Frame) -> T + Sync,
+    map: impl Fn(usize, Frame) -> T + Sync,
     mut consume: impl FnMut(T),
 ) -> Result<usize, FramesError>
 where
@@ -66,7 +81,11 @@ where
     T: Send,
 {
     if threads <= 1 {
-        return read_frames(input, |frame| consume(map(frame)));
+        let mut index = 0;
+        return read_frames(input, |frame| {
+            consume(map(index, frame));
+            index += 1;
+        });
     }
     let (work_tx, work_rx) = mpsc::sync_channel::<(usize, Located)>(threads * QUEUE_PER_THREAD);
     let work_rx = Mutex::new(work_rx);
@@ -96,7 +115,7 @@ where
                 loop {
                     let next = work_rx.lock().map(|rx| rx.recv());
                     let Ok(Ok((index, raw))) = next else { break };
-                    let result = parse_frame(index, &raw).map(|p| p.map(map));
+                    let result = parse_frame(index, &raw).map(|p| p.map(|f| map(index, f)));
                     if done_tx.send((index, result)).is_err() {
                         break;
                     }

@@ -13,7 +13,7 @@ use egolab_geom::{Vec2, distance_to_segment};
 use egolab_scenario::Goal;
 
 /// A collision of the ego, from rapier's contact events.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Collision {
     /// When, seconds.
     pub t: f64,
@@ -26,7 +26,7 @@ pub struct Collision {
 }
 
 /// A stretch of ego deceleration beyond `planner.hard_braking`.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct HardBraking {
     /// When it began, seconds.
     pub t: f64,
@@ -38,7 +38,7 @@ pub struct HardBraking {
 }
 
 /// What happened in one closed-loop episode.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Outcomes {
     /// The ego's collisions.
     pub collisions: Vec<Collision>,

@@ -39,7 +39,7 @@ use egolab_geom::predicates::segments_intersect;
 use egolab_geom::{Pose2, Vec2, point_in_ring};
 
 /// How nuPlan classifies a collision.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum CollisionKind {
     /// The ego stood: not its fault.
     StoppedEgo,
@@ -68,7 +68,7 @@ impl CollisionKind {
 }
 
 /// One episode's scores, each in [0, 1].
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Scores {
     /// 1 without an at-fault collision, else 0.
     pub no_at_fault_collisions: f64,

@@ -27,7 +27,9 @@ pub const NEAR_M: f64 = 10.0;
 
 /// What an object is to the ego in one frame, from the poses at t = 0 and later, in the ego's
 /// frame at t = 0 (x ahead, y left).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize, serde::Deserialize,
+)]
 pub enum Encounter {
     /// Moving ahead in the ego's lane, the same way.
     Lead,
@@ -110,7 +112,7 @@ impl Encounter {
 }
 
 /// One road user's part of the collision cases.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Contribution {
     /// Its collision cases.
     pub cases: u64,
@@ -119,7 +121,7 @@ pub struct Contribution {
 }
 
 /// The primary configuration's breakdown of its collision cases, summed over episodes.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Breakdown {
     /// Collision sums by encounter type and time.
     pub by_encounter: BTreeMap<(Encounter, TimeKey), CollisionSums>,

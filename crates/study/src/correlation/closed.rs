@@ -35,7 +35,7 @@ use egolab_sim::closed_loop::Outcomes;
 use egolab_sim::closed_loop::track::TrackingQuality;
 
 /// Every episode's closed-loop outcomes (all scenarios, in order).
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ClosedLoopOutcomes {
     /// With perfect perception, through the scenario's tracker.
     pub reference: Vec<Outcomes>,
@@ -47,6 +47,7 @@ pub struct ClosedLoopOutcomes {
 }
 
 /// One episode's closed-loop outcomes.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub(crate) struct EpisodeOutcomes {
     pub reference: Outcomes,
     pub untracked_reference: Outcomes,

@@ -17,6 +17,7 @@ mod breakdown;
 mod closed;
 mod episode;
 mod findings;
+mod partial;
 mod plots;
 mod report;
 mod stats;
@@ -24,6 +25,9 @@ mod tables;
 
 pub use breakdown::{Breakdown, Encounter, NEAR_M, NearCurve};
 pub use closed::ClosedLoopOutcomes;
+pub use partial::{
+    Definition, MAGIC as PARTIAL_MAGIC, MergeError, Partial, PartialError, Shard, study_shard,
+};
 pub use report::{ReportError, ReportFile, render};
 pub use stats::{Against, CollisionSums, Curve, Interval, bootstrap, points};
 pub use tables::{ClosedLoopTables, ReportTables, Tables, bootstrap_seed};
@@ -52,23 +56,13 @@ pub const SHAPES: [ShapeKind; 4] =
 pub use egolab_scenario::{BETAS, DELTAS};
 
 /// One detector configuration: a preset and the shape it reports.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Configuration {
     /// The preset's name (`detectors/NAME.toml` beside the scenario).
     pub preset: String,
     /// The representation.
     pub shape: ShapeKind,
 }
-
-/// The detector presets a study compares unless told otherwise, the first the primary one:
-/// the four detectors of the paper's Table 1, then the ground truth's own boxes.
-pub const DEFAULT_PRESETS: [&str; 5] =
-    ["pvrcnn-like", "pointpillars-like", "mvf-like", "mvf-5frame-like", "gt-box"];
-
-/// The shape representations a study compares unless told otherwise (the paper's Sec. 4: box,
-/// CVC, StarPoly; the learned StarPoly first among them, the oracle's as the reference).
-pub const DEFAULT_SHAPES: [ShapeKind; 4] =
-    [ShapeKind::Box, ShapeKind::Cvc, ShapeKind::StarpolyLearned, ShapeKind::StarpolyOracle];
 
 impl Configuration {
     /// Every preset with every shape, preset by preset (the first is the primary).
@@ -100,12 +94,8 @@ pub fn shape_name(shape: ShapeKind) -> &'static str {
 
 /// Every preset of [`PRESETS`] with every shape of [`SHAPES`], preset by preset.
 pub fn default_configurations() -> Vec<Configuration> {
-    PRESETS
-        .iter()
-        .flat_map(|preset| {
-            SHAPES.iter().map(|&shape| Configuration { preset: (*preset).to_owned(), shape })
-        })
-        .collect()
+    let presets: Vec<String> = PRESETS.iter().map(|p| (*p).to_owned()).collect();
+    Configuration::all(&presets, &SHAPES)
 }
 
 /// What to run.
@@ -128,7 +118,7 @@ pub struct StudyOptions<'a> {
 }
 
 /// Where a study's scenario came from (provenance in `results.json`).
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Provenance {
     /// The path as given.
     pub path: String,
@@ -143,7 +133,7 @@ pub struct Provenance {
 }
 
 /// Where a study read a detector preset (provenance in `results.json`).
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct PresetOrigin {
     /// The name the configuration gives.
     pub name: String,
@@ -152,7 +142,7 @@ pub struct PresetOrigin {
 }
 
 /// One per-pair, per-time record (`records.csv`).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PairRecord {
     /// Index into the study's configurations.
     pub configuration: usize,
@@ -175,7 +165,7 @@ pub struct PairRecord {
 }
 
 /// Counts of signed SDE at t = 0 in fixed bins (the supplement's histogram).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Histogram {
     /// Counts of signed SDE_lat per bin of [`Histogram::edges`]; out-of-range values go to
     /// the end bins.
@@ -222,7 +212,7 @@ impl Histogram {
 }
 
 /// The supplement's sweeps of one configuration, at t = 0.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Sweeps {
     /// One evaluation per [`DELTAS`] value (beta = 3).
     pub delta: Vec<Evaluation>,
@@ -250,7 +240,7 @@ impl Sweeps {
 }
 
 /// One configuration's results over every episode, merged in episode order.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct ConfigResult {
     /// The metrics of every frame (default settings).
     pub evaluation: Evaluation,
@@ -330,8 +320,26 @@ impl<'a> From<&'a ScenarioFile> for StudyInput<'a> {
     }
 }
 
-/// Run the study of `inputs`.
-pub fn study(inputs: &[StudyInput<'_>], options: StudyOptions<'_>) -> Result<Study, RunError> {
+/// One scenario file's work: the file, its seed and episodes, its presets read.
+struct FileWork<'a> {
+    file: &'a ScenarioFile,
+    seed: u64,
+    episodes: u64,
+    presets: Vec<(Detector, Preset)>,
+}
+
+/// A study's work, prepared: every file's presets read (refusing what the study cannot run),
+/// and what the report says of the inputs.
+struct Prepared<'a> {
+    files: Vec<FileWork<'a>>,
+    scenarios: Vec<Provenance>,
+    presets: Vec<PresetOrigin>,
+}
+
+fn prepare<'a>(
+    inputs: &[StudyInput<'a>],
+    options: &StudyOptions<'_>,
+) -> Result<Prepared<'a>, RunError> {
     let configurations = options.configurations;
     assert!(!configurations.is_empty(), "a study needs a configuration");
     if let Some(input) = inputs
@@ -340,19 +348,7 @@ pub fn study(inputs: &[StudyInput<'_>], options: StudyOptions<'_>) -> Result<Stu
     {
         return Err(RunError::ClosedLoopStudy { scenario: input.file.source().name().to_owned() });
     }
-    let mut results: Vec<ConfigResult> = configurations
-        .iter()
-        .enumerate()
-        .map(|(idx, c)| ConfigResult::new(idx == 0, c.shape == ShapeKind::Box))
-        .collect();
-    let mut scenarios = Vec::new();
-    let mut total = 0;
-    let mut closed_loop = options.closed_loop.then(|| ClosedLoopOutcomes {
-        reference: Vec::new(),
-        untracked_reference: Vec::new(),
-        per_configuration: vec![Vec::new(); configurations.len()],
-    });
-    let mut presets_read: Vec<PresetOrigin> = Vec::new();
+    let mut prepared = Prepared { files: Vec::new(), scenarios: Vec::new(), presets: Vec::new() };
     for &StudyInput { file, sha256 } in inputs {
         let seed = options.seed.unwrap_or(file.seed());
         let episodes = options.episodes.unwrap_or(file.episodes());
@@ -368,43 +364,117 @@ pub fn study(inputs: &[StudyInput<'_>], options: StudyOptions<'_>) -> Result<Stu
         for (detector, preset) in &presets {
             let origin =
                 PresetOrigin { name: detector.preset.clone(), origin: preset.origin().to_owned() };
-            if !presets_read.contains(&origin) {
-                presets_read.push(origin);
+            if !prepared.presets.contains(&origin) {
+                prepared.presets.push(origin);
             }
         }
-        let per_episode: Vec<(EpisodeResult, Option<closed::EpisodeOutcomes>)> = (0..episodes)
-            .into_par_iter()
-            .map(|episode_idx| one_episode(file, seed, episode_idx, &presets, &options))
-            .collect::<Result<_, _>>()?;
-        for (episode, closed) in per_episode {
-            for (result, part) in results.iter_mut().zip(episode) {
-                result.merge(part);
-            }
-            if let (Some(all), Some(closed)) = (closed_loop.as_mut(), closed) {
-                all.reference.push(closed.reference);
-                all.untracked_reference.push(closed.untracked_reference);
-                for (per, o) in all.per_configuration.iter_mut().zip(closed.per_configuration) {
-                    per.push(o);
-                }
-            }
-        }
-        scenarios.push(Provenance {
+        prepared.scenarios.push(Provenance {
             path: file.source().name().to_owned(),
             name: file.name(),
             sha256: sha256.map(str::to_owned),
             seed,
             episodes,
         });
-        total += episodes;
+        prepared.files.push(FileWork { file, seed, episodes, presets });
     }
-    Ok(Study {
-        scenarios,
-        presets: presets_read,
-        configurations: configurations.to_vec(),
-        results,
-        episodes: total,
-        closed_loop,
-    })
+    Ok(prepared)
+}
+
+/// One episode's results: every configuration's, and its closed-loop outcomes. What a shard
+/// keeps (its partial holds these), and what the study folds in (scenario, episode) order.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+struct EpisodeOut {
+    scenario: usize,
+    episode: u64,
+    results: EpisodeResult,
+    closed: Option<closed::EpisodeOutcomes>,
+}
+
+/// The episodes of file `scenario` whose place in the study's list of (scenario, episode),
+/// counted from `first`, `keep` takes; in parallel, returned in episode order.
+fn run_file(
+    scenario: usize,
+    work: &FileWork<'_>,
+    options: &StudyOptions<'_>,
+    (first, keep): (u64, &(dyn Fn(u64) -> bool + Sync)),
+) -> Result<Vec<EpisodeOut>, RunError> {
+    let chosen: Vec<u64> = (0..work.episodes).filter(|e| keep(first + e)).collect();
+    chosen
+        .into_par_iter()
+        .map(|episode| {
+            let (results, closed) =
+                one_episode(work.file, work.seed, episode, &work.presets, options)?;
+            Ok(EpisodeOut { scenario, episode, results, closed })
+        })
+        .collect()
+}
+
+/// Episodes' results folded in order into a study's.
+struct Fold {
+    results: Vec<ConfigResult>,
+    closed_loop: Option<ClosedLoopOutcomes>,
+}
+
+impl Fold {
+    fn new(configurations: &[Configuration], closed_loop: bool) -> Fold {
+        Fold {
+            results: configurations
+                .iter()
+                .enumerate()
+                .map(|(idx, c)| ConfigResult::new(idx == 0, c.shape == ShapeKind::Box))
+                .collect(),
+            closed_loop: closed_loop.then(|| ClosedLoopOutcomes {
+                reference: Vec::new(),
+                untracked_reference: Vec::new(),
+                per_configuration: vec![Vec::new(); configurations.len()],
+            }),
+        }
+    }
+
+    fn add(&mut self, out: EpisodeOut) {
+        for (result, part) in self.results.iter_mut().zip(out.results) {
+            result.merge(part);
+        }
+        if let (Some(all), Some(closed)) = (self.closed_loop.as_mut(), out.closed) {
+            all.reference.push(closed.reference);
+            all.untracked_reference.push(closed.untracked_reference);
+            for (per, o) in all.per_configuration.iter_mut().zip(closed.per_configuration) {
+                per.push(o);
+            }
+        }
+    }
+
+    fn finish(
+        self,
+        scenarios: Vec<Provenance>,
+        presets: Vec<PresetOrigin>,
+        configurations: Vec<Configuration>,
+    ) -> Study {
+        let episodes = scenarios.iter().map(|s| s.episodes).sum();
+        Study {
+            scenarios,
+            presets,
+            configurations,
+            results: self.results,
+            episodes,
+            closed_loop: self.closed_loop,
+        }
+    }
+}
+
+/// Run the study of `inputs`.
+pub fn study(inputs: &[StudyInput<'_>], options: StudyOptions<'_>) -> Result<Study, RunError> {
+    let prepared = prepare(inputs, &options)?;
+    let mut fold = Fold::new(options.configurations, options.closed_loop);
+    let mut first = 0;
+    for (scenario, work) in prepared.files.iter().enumerate() {
+        // A file's episodes are held until folded, then dropped: memory holds one file's.
+        for out in run_file(scenario, work, &options, (first, &|_| true))? {
+            fold.add(out);
+        }
+        first += work.episodes;
+    }
+    Ok(fold.finish(prepared.scenarios, prepared.presets, options.configurations.to_vec()))
 }
 
 /// Episode `episode_idx` of `file` simulated once and perceived and scored by every

@@ -8,7 +8,7 @@ use egolab_scenario::draw;
 use std::collections::BTreeMap;
 
 /// The collision cases of one time (metrics.md "Collision"), as sums that add across episodes.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CollisionSums {
     /// Pair-times scored (every case, true negatives included).
     pub pairs: u64,

@@ -19,7 +19,7 @@ use std::collections::BTreeMap;
 pub const MATCH_DISTANCE: f64 = 2.0;
 
 /// CLEAR MOT counts, summed over frames (and episodes).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TrackingQuality {
     /// Road users in range, over all frames.
     pub truth: u64,
