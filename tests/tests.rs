@@ -8,6 +8,7 @@ mod check;
 mod cli_datasets;
 mod cli_eval;
 mod cli_run;
+mod cli_shard;
 mod cli_starpoly;
 mod cli_study;
 mod commonroad_import;
