@@ -10,7 +10,8 @@ Arrays in, the numbers ``egolab eval`` computes out::
 
 Boxes are ``[N, 5]`` arrays of x, y, length, width, heading (metres, radians), in one frame of
 reference with the ego's poses (x, y, heading). ``egolab.io`` reads data sets' own files and
-OpenPCDet's ``result.pkl``; ``iou``, ``sde`` and ``collides`` work row by row on arrays.
+OpenPCDet's ``result.pkl``; ``iou``, ``sde`` and ``collides`` work row by row on arrays;
+``study_shard`` and ``merge_study`` split a study across machines (``egolab.ray`` on Ray).
 """
 
 from ._egolab import (
@@ -23,9 +24,11 @@ from ._egolab import (
     frames_from_arrays,
     iou,
     load_frames,
+    merge_study,
     run_scenario,
     sde,
     study,
+    study_shard,
 )
 from . import io
 
@@ -40,7 +43,9 @@ __all__ = [
     "io",
     "iou",
     "load_frames",
+    "merge_study",
     "run_scenario",
     "sde",
     "study",
+    "study_shard",
 ]

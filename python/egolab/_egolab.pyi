@@ -71,6 +71,9 @@ class Evaluator:
         """The metrics of every frame so far: the egolab.metrics/1 document as a dict."""
     def reset(self) -> None:
         """Forgets every frame; the settings stay."""
+    def __getstate__(self) -> bytes:
+        """Pickled exactly: evaluators sent between processes merge as in one."""
+    def __setstate__(self, state: bytes) -> None: ...
     def __len__(self) -> int:
         """Frames added."""
 
@@ -195,3 +198,19 @@ def study(
 ) -> dict[str, Any]:
     """The collision correlation study: ``results`` (results.json as a dict) and ``files``
     (every report file by name, bytes)."""
+
+def study_shard(
+    scenarios: Sequence[PathLike],
+    shard: tuple[int, int],
+    *,
+    episodes: int | None = None,
+    seed: int | None = None,
+    presets: Sequence[str] | None = None,
+    shapes: Sequence[str] | None = None,
+    closed_loop: bool = False,
+) -> bytes:
+    """Shard ``(K, N)`` of the study: the partial ``egolab study --shard K/N`` writes."""
+
+def merge_study(partials: Sequence[bytes]) -> dict[str, Any]:
+    """Partials of one study in any order: what ``study`` returns. A missing, duplicated or
+    foreign shard raises InputError naming it."""

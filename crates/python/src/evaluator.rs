@@ -7,7 +7,7 @@ use egolab_frames::{Evaluator, Families};
 use egolab_metrics::{CollisionTruth, Config, DistanceBucket, Frame, Interp, IouRegion};
 use egolab_official::NuscenesConfig;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyString, PyTuple};
+use pyo3::types::{PyBytes, PyDict, PyString, PyTuple};
 use rayon::prelude::*;
 
 /// The metric settings from a dict with the keys of the output's `config` (metrics-output.md),
@@ -248,6 +248,29 @@ impl PyEvaluator {
     /// The metrics of every frame so far, in the `egolab.metrics/1` layout.
     pub fn compute<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         document(py, &self.inner)
+    }
+
+    /// The state for pickle: the accumulators, exactly (postcard: floats stored whole), so
+    /// that evaluators sent between processes (torch.distributed's `all_gather_object`, Ray)
+    /// merge as they would in one.
+    fn __getstate__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        let bytes = postcard::to_stdvec(&(env!("CARGO_PKG_VERSION"), &self.inner, self.ego_size))
+            .map_err(|e| bad(format!("pickling the Evaluator: {e}")))?;
+        Ok(PyBytes::new(py, &bytes))
+    }
+
+    fn __setstate__(&mut self, state: &[u8]) -> PyResult<()> {
+        let (version, inner, ego_size): (String, Evaluator, Option<(f64, f64)>) =
+            postcard::from_bytes(state)
+                .map_err(|e| bad(format!("unpickling an Evaluator: {e} (of another egolab?)")))?;
+        if version != env!("CARGO_PKG_VERSION") {
+            return Err(bad(format!(
+                "unpickling an Evaluator of egolab {version} in egolab {}",
+                env!("CARGO_PKG_VERSION")
+            )));
+        }
+        (self.inner, self.ego_size) = (inner, ego_size);
+        Ok(())
     }
 
     /// Forgets every frame (the settings stay).

@@ -77,6 +77,8 @@ fn _egolab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(frames::load_kitti, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(simulate::study, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate::study_shard, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate::merge_study, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -57,19 +57,15 @@ pub fn run_scenario<'py>(
     Ok(dict)
 }
 
-/// The collision correlation study of scenario files: `results.json` as a dict, and every
-/// file of the report folder by name under `"files"` (bytes).
-#[pyfunction]
-#[pyo3(signature = (scenarios, *, episodes=None, seed=None, presets=None, shapes=None, closed_loop=false))]
-pub fn study<'py>(
-    py: Python<'py>,
-    scenarios: Vec<PathBuf>,
-    episodes: Option<u64>,
-    seed: Option<u64>,
+/// A study's scenario files (read, with their hashes) and configurations, from the Python
+/// arguments.
+type StudyInputs = (Vec<(ScenarioFile, String)>, Vec<Configuration>);
+
+fn study_inputs(
+    scenarios: &[PathBuf],
     presets: Option<Vec<String>>,
     shapes: Option<Vec<String>>,
-    closed_loop: bool,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<StudyInputs> {
     if scenarios.is_empty() {
         return Err(bad("scenarios: expected at least one scenario file"));
     }
@@ -82,12 +78,25 @@ pub fn study<'py>(
             .collect::<PyResult<_>>()?,
     };
     let mut files = Vec::new();
-    for path in &scenarios {
+    for path in scenarios {
         let bytes = std::fs::read(path)
             .map_err(|e| InputError::new_err(format!("reading {}: {e}", path.display())))?;
         files.push((load(path)?, correlation::sha256_hex(&bytes)));
     }
-    let configurations = Configuration::all(&presets, &shapes);
+    Ok((files, Configuration::all(&presets, &shapes)))
+}
+
+/// Runs `run` on the study of `inputs` with the options given.
+fn with_study<T: Send>(
+    py: Python<'_>,
+    (files, configurations): &StudyInputs,
+    (episodes, seed, closed_loop): (Option<u64>, Option<u64>, bool),
+    run: impl FnOnce(
+        &[correlation::StudyInput<'_>],
+        correlation::StudyOptions<'_>,
+    ) -> Result<T, RunError>
+    + Send,
+) -> PyResult<T> {
     let inputs: Vec<correlation::StudyInput<'_>> = files
         .iter()
         .map(|(file, sha)| correlation::StudyInput { file, sha256: Some(sha.as_str()) })
@@ -95,16 +104,20 @@ pub fn study<'py>(
     let options = correlation::StudyOptions {
         episodes,
         seed,
-        configurations: &configurations,
+        configurations,
         records: false,
         progress: None,
         closed_loop,
     };
-    let report = py.detach(|| {
-        let study = correlation::study(&inputs, options).map_err(run_error)?;
-        let tables = correlation::Tables::of(&study);
-        correlation::render(&study, &tables).map_err(|e| InputError::new_err(e.to_string()))
-    })?;
+    py.detach(|| run(&inputs, options)).map_err(run_error)
+}
+
+/// `results.json` as a dict and every report file by name.
+fn report<'py>(py: Python<'py>, study: &correlation::Study) -> PyResult<Bound<'py, PyDict>> {
+    let tables = correlation::Tables::of(study);
+    let report = py
+        .detach(|| correlation::render(study, &tables))
+        .map_err(|e| InputError::new_err(e.to_string()))?;
     let json = py.import("json")?;
     let dict = PyDict::new(py);
     let all = PyDict::new(py);
@@ -119,4 +132,69 @@ pub fn study<'py>(
     }
     dict.set_item("files", all)?;
     Ok(dict)
+}
+
+/// The collision correlation study of scenario files: `results.json` as a dict, and every
+/// file of the report folder by name under `"files"` (bytes).
+#[pyfunction]
+#[pyo3(signature = (scenarios, *, episodes=None, seed=None, presets=None, shapes=None, closed_loop=false))]
+pub fn study<'py>(
+    py: Python<'py>,
+    scenarios: Vec<PathBuf>,
+    episodes: Option<u64>,
+    seed: Option<u64>,
+    presets: Option<Vec<String>>,
+    shapes: Option<Vec<String>>,
+    closed_loop: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let inputs = study_inputs(&scenarios, presets, shapes)?;
+    let study = with_study(py, &inputs, (episodes, seed, closed_loop), correlation::study)?;
+    report(py, &study)
+}
+
+/// Shard `shard = (K, N)` of the study: the partial `egolab study --shard K/N` writes, as
+/// bytes (for `merge_study`, on any machine).
+#[pyfunction]
+#[pyo3(signature = (scenarios, shard, *, episodes=None, seed=None, presets=None, shapes=None, closed_loop=false))]
+#[allow(clippy::too_many_arguments)]
+pub fn study_shard<'py>(
+    py: Python<'py>,
+    scenarios: Vec<PathBuf>,
+    shard: (u32, u32),
+    episodes: Option<u64>,
+    seed: Option<u64>,
+    presets: Option<Vec<String>>,
+    shapes: Option<Vec<String>>,
+    closed_loop: bool,
+) -> PyResult<Bound<'py, PyBytes>> {
+    let (index, count) = shard;
+    if count == 0 || index >= count {
+        return Err(bad(format!("shard: ({index}, {count}) (expected (K, N), 0 <= K < N)")));
+    }
+    let shard = correlation::Shard { index, count };
+    let inputs = study_inputs(&scenarios, presets, shapes)?;
+    let partial = with_study(py, &inputs, (episodes, seed, closed_loop), |i, o| {
+        correlation::study_shard(i, o, shard)
+    })?;
+    Ok(PyBytes::new(py, &partial.to_bytes()))
+}
+
+/// Partials of one study (from `study_shard` or files `egolab study --shard` wrote), in any
+/// order: the study's `results` and `files`, as `study` gives them.
+#[pyfunction]
+pub fn merge_study<'py>(py: Python<'py>, partials: Vec<Vec<u8>>) -> PyResult<Bound<'py, PyDict>> {
+    let mut merged: Option<correlation::Partial> = None;
+    for (i, bytes) in partials.iter().enumerate() {
+        let partial = correlation::Partial::from_bytes(bytes)
+            .map_err(|e| InputError::new_err(format!("partials[{i}]: {e}")))?;
+        merged = Some(match merged {
+            None => partial,
+            Some(all) => all
+                .merge(partial)
+                .map_err(|e| InputError::new_err(format!("partials[{i}]: {e}")))?,
+        });
+    }
+    let merged = merged.ok_or_else(|| bad("partials: expected at least one"))?;
+    let study = merged.finish().map_err(|e| InputError::new_err(e.to_string()))?;
+    report(py, &study)
 }
