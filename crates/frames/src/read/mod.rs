@@ -341,7 +341,7 @@ mod robustness {
                 }
             }
             let one = read_frames(bytes.as_slice(), drop);
-            let two = read_frames_with(bytes.as_slice(), 3, |f| f, drop);
+            let two = read_frames_with(bytes.as_slice(), 3, |_, f| f, drop);
             match (&one, &two) {
                 (Ok(a), Ok(b)) => {
                     assert_eq!(a, b);
