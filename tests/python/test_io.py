@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import egolab
-from conftest import egolab_cli
+from conftest import ROOT, egolab_cli
 
 
 def kitti_files(root):
@@ -92,3 +92,28 @@ def test_openpcdet_refuses_results_of_unknown_frames():
     results = [{"frame_id": "b", "name": np.array([]), "score": np.zeros(0), "boxes_lidar": np.zeros((0, 7))}]
     with pytest.raises(ValueError, match=r"results name frames the infos do not have: \['b'\]"):
         egolab.io.from_openpcdet(results, infos, ego_size=(4.5, 1.8))
+
+
+PEER = ROOT.parent / "shared" / "peer-data"
+
+
+def test_waymo_objects_equal_the_cli():
+    # The Waymo Open Dataset's own metric test files (shared/peer-data/PROVENANCE.md).
+    gt, pred = PEER / "waymo" / "fake_ground_truths.bin", PEER / "waymo" / "fake_predictions.bin"
+    frames = egolab.io.load_waymo(gt, [pred])
+    cli = egolab_cli("eval", "--format", "waymo", "--gt", str(gt), "--pred", str(pred), "--json", "--metrics", "all")
+    assert egolab.evaluate(frames, metrics="all") == json.loads(cli.stdout)
+    level1 = egolab.io.load_waymo(gt, [pred], difficulty="LEVEL_1")
+    cli = egolab_cli("eval", "--format", "waymo", "--gt", str(gt), "--pred", str(pred), "--difficulty", "level-1", "--json")
+    assert egolab.evaluate(level1) == json.loads(cli.stdout)
+    with pytest.raises(ValueError, match="difficulty"):
+        egolab.io.load_waymo(gt, [pred], difficulty="LEVEL_3")
+
+
+def test_argoverse_2_feather_equals_the_cli():
+    # Argoverse 2's own evaluation fixtures (shared/peer-data/PROVENANCE.md).
+    annotations, detections = PEER / "av2" / "labels.feather", PEER / "av2" / "detections.feather"
+    frames = egolab.io.load_av2(annotations, detections)
+    cli = egolab_cli("eval", "--format", "av2", "--annotations", str(annotations), "--detections", str(detections), "--json")
+    assert egolab.evaluate(frames) == json.loads(cli.stdout)
+    assert len(frames) > 0
