@@ -132,7 +132,7 @@ fn seven_shards_merged_in_any_order_and_in_stages_are_the_one_run() {
     assert!(e.contains("6 shards against 7"), "{e}");
     std::fs::write(dir.join("junk.partial"), "{}").unwrap();
     let e = refused(&dir, &["merge", "junk.partial", "--out", "x"]);
-    assert!(e.contains("junk.partial: not an egolab partial"), "{e}");
+    assert!(e.contains("junk.partial: not an egolab study partial"), "{e}");
     // A partial is not replaced by a study's folder, nor a report by a partial.
     let e = refused(&dir, &args(&with(&["--shard", "0/7", "--out", "whole"])));
     assert!(e.contains("whole"), "{e}");
@@ -175,4 +175,27 @@ fn evaluation_shards_merge_into_the_whole_document() {
         e.contains("egocentric.partial: not of the same evaluation: different metric settings"),
         "{e}"
     );
+}
+
+#[test]
+fn a_killed_shard_leaves_nothing_behind() {
+    let dir = scratch("shard-killed");
+    std::fs::copy(root().join("scenarios/cut-in.toml"), dir.join("cut-in.toml")).unwrap();
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_egolab"))
+        .args(["study", "cut-in.toml", "--episodes", "200", "--shard", "0/2", "--quiet"])
+        .args(["--presets", "pvrcnn-like", "--shapes", "box", "--out", "s0.partial"])
+        .current_dir(&dir)
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    assert!(child.try_wait().unwrap().is_none(), "100 episodes take longer than 1.5 s");
+    let _ = std::process::Command::new("kill").args(["-TERM", &child.id().to_string()]).status();
+    assert_eq!(child.wait().unwrap().code(), Some(130), "a signal ends the shard with 130");
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n != "cut-in.toml")
+        .collect();
+    assert!(left.is_empty(), "a killed shard left {left:?}");
 }

@@ -38,7 +38,10 @@ mod write_frames;
 
 pub use error::{FramesError, Problem};
 pub use evaluator::{Evaluator, Families, Results, SettingsMismatch};
-pub use partial::{EVAL_MAGIC, EvalDefinition, EvalMergeError, EvalPartial, EvalPartialError};
+pub use partial::{
+    EVAL_MAGIC, EvalDefinition, EvalMergeError, EvalPartial, PartialError, partial_bytes,
+    read_partial,
+};
 pub use read::{MAX_PROBLEMS, count_frames, read_frames, read_frames_with};
 pub use spec::{FORMAT, frames_schema};
 pub use write::{

@@ -75,15 +75,42 @@ pub enum EvalMergeError {
     },
 }
 
-/// Why a partial file cannot be read.
+/// Why a partial file (an evaluation's or a study's) cannot be read.
 #[derive(Debug, thiserror::Error)]
-pub enum EvalPartialError {
-    /// Not an evaluation's partial.
-    #[error("not an egolab evaluation partial (egolab eval --shard writes them)")]
-    NotPartial,
+pub enum PartialError {
+    /// Not a partial of this kind.
+    #[error("not an egolab {kind} partial ({writer} writes them)")]
+    NotPartial {
+        /// "evaluation", "study".
+        kind: &'static str,
+        /// The command that writes them.
+        writer: &'static str,
+    },
     /// Damaged or of another layout.
     #[error("a damaged partial ({0})")]
     Damaged(String),
+}
+
+/// A partial file's bytes: its magic line, then `value` in postcard (floats stored whole).
+pub fn partial_bytes<T: serde::Serialize>(magic: &[u8], value: &T) -> Vec<u8> {
+    let mut bytes = magic.to_vec();
+    postcard::to_io(value, &mut bytes).expect("writing to memory");
+    bytes
+}
+
+/// A partial file's value, when `bytes` begin with `magic` and hold one value exactly.
+pub fn read_partial<T: serde::de::DeserializeOwned>(
+    bytes: &[u8],
+    magic: &[u8],
+    (kind, writer): (&'static str, &'static str),
+) -> Result<T, PartialError> {
+    let body = bytes.strip_prefix(magic).ok_or(PartialError::NotPartial { kind, writer })?;
+    let (value, rest): (T, &[u8]) =
+        postcard::take_from_bytes(body).map_err(|e| PartialError::Damaged(e.to_string()))?;
+    if !rest.is_empty() {
+        return Err(PartialError::Damaged(format!("{} bytes after its end", rest.len())));
+    }
+    Ok(value)
 }
 
 impl EvalPartial {
@@ -162,20 +189,12 @@ impl EvalPartial {
 
     /// The partial file's bytes.
     pub fn to_bytes(&self) -> Vec<u8> {
-        let mut bytes = EVAL_MAGIC.to_vec();
-        postcard::to_io(self, &mut bytes).expect("writing to memory");
-        bytes
+        partial_bytes(EVAL_MAGIC, self)
     }
 
     /// A partial file's bytes read.
-    pub fn from_bytes(bytes: &[u8]) -> Result<EvalPartial, EvalPartialError> {
-        let body = bytes.strip_prefix(EVAL_MAGIC).ok_or(EvalPartialError::NotPartial)?;
-        let (partial, rest): (EvalPartial, &[u8]) = postcard::take_from_bytes(body)
-            .map_err(|e| EvalPartialError::Damaged(e.to_string()))?;
-        if !rest.is_empty() {
-            return Err(EvalPartialError::Damaged(format!("{} bytes after its end", rest.len())));
-        }
-        Ok(partial)
+    pub fn from_bytes(bytes: &[u8]) -> Result<EvalPartial, PartialError> {
+        read_partial(bytes, EVAL_MAGIC, ("evaluation", "egolab eval --shard"))
     }
 }
 

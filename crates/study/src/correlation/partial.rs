@@ -10,8 +10,8 @@
 //! - A partial keeps each episode's results, not their sum: the study's accumulators merge
 //!   in episode order and some of their sums are plain floats, so folding the episodes in
 //!   the one run's order is what makes any grouping of merges give the same bits.
-//! - A partial is `egolab.study-partial/1`: a magic line, then postcard (serde, little-endian
-//!   floats stored whole). Its [`Definition`] is everything that decides the results (the
+//! - A partial is `egolab.study-partial/1`: a magic line, then postcard (serde, floats
+//!   stored whole; `egolab_frames::partial_bytes`). Its [`Definition`] is everything that decides the results (the
 //!   scenarios' paths, hashes, seeds and episodes, the presets read, the configurations, the
 //!   options, the shard count, egolab's version); partials of different definitions do not
 //!   merge.
@@ -21,6 +21,7 @@ use super::{
 };
 use crate::correlation::Configuration;
 use crate::error::RunError;
+pub use egolab_frames::PartialError;
 use std::collections::BTreeSet;
 
 /// The first bytes of a partial file.
@@ -156,17 +157,6 @@ fn list(shards: &[u32]) -> String {
     if more > 0 { format!("{} and {more} more", shown.join(", ")) } else { shown.join(", ") }
 }
 
-/// Why a partial file cannot be read.
-#[derive(Debug, thiserror::Error)]
-pub enum PartialError {
-    /// Not a partial.
-    #[error("not an egolab partial (egolab study --shard writes them)")]
-    NotPartial,
-    /// Damaged or of another layout.
-    #[error("a damaged partial ({0})")]
-    Damaged(String),
-}
-
 /// Shard `shard` of the study of `inputs`: only its episodes, simulated and scored.
 pub fn study_shard(
     inputs: &[StudyInput<'_>],
@@ -243,20 +233,12 @@ impl Partial {
 
     /// The partial file's bytes.
     pub fn to_bytes(&self) -> Vec<u8> {
-        let mut bytes = MAGIC.to_vec();
-        postcard::to_io(self, &mut bytes).expect("writing to memory");
-        bytes
+        egolab_frames::partial_bytes(MAGIC, self)
     }
 
     /// A partial file's bytes read.
     pub fn from_bytes(bytes: &[u8]) -> Result<Partial, PartialError> {
-        let body = bytes.strip_prefix(MAGIC).ok_or(PartialError::NotPartial)?;
-        let (partial, rest): (Partial, &[u8]) =
-            postcard::take_from_bytes(body).map_err(|e| PartialError::Damaged(e.to_string()))?;
-        if !rest.is_empty() {
-            return Err(PartialError::Damaged(format!("{} bytes after its end", rest.len())));
-        }
-        Ok(partial)
+        egolab_frames::read_partial(bytes, MAGIC, ("study", "egolab study --shard"))
     }
 }
 
@@ -281,7 +263,7 @@ mod tests {
 
     #[test]
     fn other_bytes_are_not_a_partial() {
-        assert!(matches!(Partial::from_bytes(b"{}"), Err(PartialError::NotPartial)));
+        assert!(matches!(Partial::from_bytes(b"{}"), Err(PartialError::NotPartial { .. })));
         let mut cut = MAGIC.to_vec();
         cut.extend_from_slice(&[7, 1, 2]);
         assert!(matches!(Partial::from_bytes(&cut), Err(PartialError::Damaged(_))));
