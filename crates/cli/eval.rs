@@ -110,22 +110,20 @@ pub fn eval(args: &EvalArgs) -> anyhow::Result<u8> {
             .unwrap_or_else(|| format!("{stem}.shard-{}-of-{}.partial", s.index, s.count).into())
     });
     let target = match &shard_out {
-        Some(path) => Some(output::Target {
-            flag: "--out",
-            path,
-            kind: output::EVAL_PARTIAL,
-            force: args.force,
-        }),
-        None => args.out.as_deref().map(|path| output::Target {
-            flag: "--out",
-            path,
-            kind: output::EVAL,
-            force: args.force,
-        }),
+        Some(path) => {
+            let target = output::Target {
+                flag: "--out",
+                path,
+                kind: output::EVAL_PARTIAL,
+                force: args.force,
+            };
+            if !target.is_stdout() {
+                target.check_file()?;
+            }
+            Some(target)
+        }
+        None => output::eval_out(args.out.as_deref(), args.force)?,
     };
-    if let Some(target) = target.filter(|t| !t.is_stdout()) {
-        target.check_file()?;
-    }
     let config = config(&args.metric)?;
     // nuScenes' mAP, TP errors and NDS: from the reader's own boxes and classes for nuScenes'
     // files, any other input's own classes and bird's-eye boxes.

@@ -202,15 +202,7 @@ fn merge_evaluations(args: &MergeArgs) -> anyhow::Result<u8> {
     if args.partial {
         return write_partial(args, &merged, output::EVAL_PARTIAL);
     }
-    let target = args.out.as_deref().map(|path| Target {
-        flag: "--out",
-        path,
-        kind: output::EVAL,
-        force: args.force,
-    });
-    if let Some(target) = target.filter(|t| !t.is_stdout()) {
-        target.check_file()?;
-    }
+    let target = output::eval_out(args.out.as_deref(), args.force)?;
     let count = merged.count();
     let evaluator = merged.finish().map_err(|e| missing_hint(e, &from, EvalPartial::WRITER))?;
     output::emit(target, |out| evaluator.results().write_json(out))?;

@@ -63,6 +63,16 @@ pub const STUDY: FolderKind = FolderKind {
     endings: &[".csv", ".png", ".svg"],
 };
 
+/// `--out` of a command that writes what `egolab eval` writes (the summary or
+/// `egolab.metrics/1`), checked before any work; `None`: standard output.
+pub fn eval_out(path: Option<&Path>, force: bool) -> anyhow::Result<Option<Target<'_, FileKind>>> {
+    let target = path.map(|path| Target { flag: "--out", path, kind: EVAL, force });
+    if let Some(target) = target.filter(|t| !t.is_stdout()) {
+        target.check_file()?;
+    }
+    Ok(target)
+}
+
 /// An output path as a command was given it: the flag that named it (for messages), the
 /// path, what goes there (a [`FileKind`] or a [`FolderKind`]), and whether `--force` was said.
 #[derive(Clone, Copy, Debug)]
