@@ -144,7 +144,13 @@ pub fn collides<'py>(
         return Err(bad("ego_boxes: expected an [N, 5] box array"));
     };
     let shapes = Shapes::read(shapes, "shapes")?;
-    let n = same_length(&Shapes::Boxes(ego.clone()), &shapes, ("ego_boxes", "shapes"))?;
+    let n = shapes.len();
+    if ego.len() != n {
+        return Err(bad(format!(
+            "ego_boxes has {} rows, shapes has {n} (expected one pair per row)",
+            ego.len()
+        )));
+    }
     let out: Vec<bool> = py.detach(|| {
         (0..n).map(|i| ring_intersects_box(&shapes.points(i), &SolidBox::new(&ego[i]))).collect()
     });
